@@ -34,13 +34,31 @@ def _full_solution(mdl, itf, p, prescribed, constraints):
     return solve_static(k, mdl.f, red).u
 
 
+#: (update, output, condensation) of the fast path; the Woodbury update needs rods-only
+#: parameters (the rigidly moved part).
+PATHS = [
+    ("schur", "dense", "solves"),
+    ("schur", "solve", "solves"),
+    ("schur", "solve", "pardiso"),
+    ("woodbury", "dense", "solves"),
+    ("woodbury", "solve", "pardiso"),
+]
+
+
+@pytest.mark.parametrize("path", PATHS, ids=["-".join(p) for p in PATHS])
 @pytest.mark.parametrize("rigid", [True, False], ids=["rigid-part", "surface-nodes"])
-def test_fast_path_equals_the_assembled_rod_model(rigid):
+def test_fast_path_equals_the_assembled_rod_model(rigid, path):
+    update, output, condensation = path
+    if update == "woodbury" and not rigid:
+        pytest.skip("the Woodbury update needs rods-only parameters")
     mdl = two_layer_cantilever()
     itf = _interface(mdl, rigid)
     out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
     fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [itf], mdl.f, out, mdl.prescribed,
-                            mdl.constraints, max_gap_m=0.7 * MM)
+                            mdl.constraints, max_gap_m=0.7 * MM, update=update, output=output,
+                            condensation=condensation)
+    assert (fm.update, fm.output, fm.condensation) == path
+    assert (fm.schur_jj is None) == (path == ("woodbury", "solve", "pardiso"))
     assert len(fm.distorted_blocks) == (0 if rigid else 1)
     u_fast = fm.displacements(PARAMS)
     u_out = fm.output_displacements(PARAMS)
@@ -67,7 +85,42 @@ def test_fast_path_with_prescribed_values_on_interface_dofs():
         assert np.linalg.norm(uf - u) <= 1e-8 * np.linalg.norm(u)
 
 
-def test_too_thin_interface_layer_is_an_error_and_singular_rod_sets_are_nan():
+def test_auto_output_switches_to_back_substitution_beyond_the_dense_limit(monkeypatch):
+    import telewing.equivalence.fast as fast
+
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    args = (mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out, mdl.prescribed,
+            mdl.constraints)
+    small = prepare_fast_model(*args, update="woodbury")
+    assert (small.output, small.condensation) == ("dense", "solves")
+    monkeypatch.setattr(fast, "DENSE_OUTPUT_MAX_ENTRIES", out.size * small.n_interface_dofs - 1)
+    big = prepare_fast_model(*args, update="woodbury")
+    assert (big.output, big.condensation) == ("solve", "pardiso") and big.schur_jj is None
+    a, b = small.output_displacements(PARAMS), big.output_displacements(PARAMS)
+    assert np.linalg.norm(a - b) <= 1e-9 * np.linalg.norm(a)
+    with pytest.raises(ValueError, match="needs condensation"):
+        prepare_fast_model(*args, output="dense", condensation="pardiso")
+    with pytest.raises(ValueError, match="output must be one of"):
+        prepare_fast_model(*args, output="sparse")
+
+
+def test_woodbury_batch_in_groups_gives_the_same_as_one_group(monkeypatch):
+    import telewing.equivalence.fast as fast
+
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
+                            mdl.prescribed, mdl.constraints, update="woodbury", output="solve")
+    whole = fm.output_displacements(PARAMS)
+    monkeypatch.setattr(fast, "CAPACITANCE_BATCH_BYTES", 1)  # one set per group
+    np.testing.assert_allclose(fm.output_displacements(PARAMS), whole, rtol=0, atol=1e-12 *
+                               np.abs(whole).max())
+
+
+@pytest.mark.parametrize("path", [("schur", "dense"), ("woodbury", "solve")])
+def test_too_thin_interface_layer_is_an_error_and_singular_rod_sets_are_nan(path):
+    update, output = path
     mdl = two_layer_cantilever()
     out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
     with pytest.raises(ValueError, match="thicker element layer"):
@@ -75,7 +128,7 @@ def test_too_thin_interface_layer_is_an_error_and_singular_rod_sets_are_nan():
                            mdl.prescribed, mdl.constraints, max_gap_m=1.0 * MM)
     # without the in-plane locks, normal rods (alpha = 1) leave the wing side free to slide
     fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
-                            mdl.prescribed, [])
+                            mdl.prescribed, [], update=update, output=output)
     u = fm.output_displacements([[1e9, 0.2 * MM, 1.0], [1e9, 0.2 * MM, 5.0]])
     assert np.all(np.isnan(u[0])) and np.all(np.isfinite(u[1]))
     assert np.isnan(fm.fitness([[1e9, 0.2 * MM, 1.0]], u[1]))[0]
@@ -127,8 +180,11 @@ def test_two_interfaces_with_opposite_normals_sandwich():
     focus = np.concatenate([gu[4:].ravel(), gl[4:].ravel()])
     out = focus_dofs(dm, focus)
     fm = prepare_fast_model(mesh, dm, [upper_itf, lower_itf], f, out, prescribed, constraints)
+    fw = prepare_fast_model(mesh, dm, [upper_itf, lower_itf], f, out, prescribed, constraints,
+                            update="woodbury", output="solve", condensation="pardiso")
     red = build_reduction(dm.n_dofs, prescribed, constraints)
-    for p, uf in zip(PARAMS, fm.displacements(PARAMS), strict=True):
+    for p, uf, uw in zip(PARAMS, fm.displacements(PARAMS), fw.displacements(PARAMS), strict=True):
+        assert np.linalg.norm(uw - uf) <= 1e-8 * np.linalg.norm(uf)
         model = equivalent_model(mesh, [upper_itf, lower_itf], RodParameters.from_array(p))
         assert model.rod_sets[0].n_rods > 0 and model.rod_sets[1].n_rods > 0
         z = model.mesh.nodes_m[:, 2] - mesh.nodes_m[:, 2]

@@ -95,14 +95,22 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
     ref, _ = reference
     fast = fitness.fast
     assert fast.update == "woodbury" and not fast.distorted_blocks
+    assert fast.output == "dense"
     schur = replace(fast, _woodbury=None)  # the same set-up through the dense Schur solve
+    # the paper-size path: PARDISO Schur complement, no Q_oJ, back-substitution per batch
+    big = prepare_wing_fitness(ref, reference[1], IdentificationSettings(output="solve")).fast
+    assert (big.output, big.condensation, big.schur_jj) == ("solve", "pardiso", None)
     u_wood = fast.displacements(PARAMS)
     u_schur = schur.displacements(PARAMS)
+    u_big = big.displacements(PARAMS)
     out = focus_dofs(ref.dofmap, ref.model.mesh.node_sets["focus"])
-    for p, uw, us in zip(PARAMS, u_wood, u_schur, strict=True):
+    for p, uw, us, ub in zip(PARAMS, u_wood, u_schur, u_big, strict=True):
         u = equivalent_static(build_equivalent_model(ref.model, RodParameters.from_array(p)))
         assert np.linalg.norm(uw - u) <= 1e-8 * np.linalg.norm(u)
         assert np.linalg.norm(us - u) <= 1e-8 * np.linalg.norm(u)
+        assert np.linalg.norm(ub - u) <= 1e-8 * np.linalg.norm(u)
+    np.testing.assert_allclose(big.output_displacements(PARAMS), u_big[:, out], rtol=0,
+                               atol=1e-12 * np.abs(u_big[:, out]).max())
     np.testing.assert_allclose(fast.output_displacements(PARAMS), u_wood[:, out], rtol=0,
                                atol=1e-10 * np.abs(u_wood[:, out]).max())
     with pytest.raises(ValueError, match="max_length_m"):

@@ -56,9 +56,14 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
     dofs = np.asarray(dofs, dtype=np.int64)
     if np.any(np.diff(dofs) <= 0):
         raise ValueError("schur_complement: dofs must be sorted and distinct")
-    upper = sp.triu(sp.csr_matrix(a, dtype=float), format="csr")
+    upper = sp.triu(sp.csr_matrix(a, dtype=float), format="coo")
+    n = upper.shape[0]
+    diag = np.arange(n)  # PARDISO needs every diagonal entry stored, even zero ones (-3)
+    upper = sp.csr_matrix((np.r_[upper.data, np.zeros(n)], (np.r_[upper.row, diag],
+                                                             np.r_[upper.col, diag])),
+                          shape=upper.shape)
     upper.sort_indices()
-    n, m = upper.shape[0], dofs.size
+    m = dofs.size
     lib = PyPardisoSolver(mtype=2)._mkl_pardiso
     pt = np.zeros(64, dtype=np.int64)
     iparm = np.zeros(64, dtype=np.int32)
@@ -96,5 +101,20 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
         code = error.value
         call(-1, dummy)  # release all internal memory
         error.value = code
-    s = out.reshape(m, m)
-    return 0.5 * (s + s.T)
+    return symmetrize_inplace(out.reshape(m, m))
+
+
+def symmetrize_inplace(a: np.ndarray, block: int = 2048) -> np.ndarray:
+    """``a <- (a + a^T) / 2`` by blocks, without an n x n temporary; returns ``a``."""
+    n = a.shape[0]
+    for i in range(0, n, block):
+        ii = slice(i, min(i + block, n))
+        d = a[ii, ii]
+        d[...] = 0.5 * (d + d.T)
+        for j in range(i + block, n, block):
+            jj = slice(j, min(j + block, n))
+            avg = 0.5 * (a[ii, jj] + a[jj, ii].T)
+            a[ii, jj] = avg
+            a[jj, ii] = avg.T
+    return a
+

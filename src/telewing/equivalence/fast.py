@@ -61,7 +61,6 @@ distorted. See :mod:`telewing.equivalence.wing` for why the telescopic wing uses
 from __future__ import annotations
 
 from collections.abc import Sequence
-from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -69,6 +68,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from ..contact.schur import pardiso_available, schur_complement, symmetrize_inplace
 from ..fem.assembly import assemble, scatter
 from ..fem.constraints import LinearConstraints, Prescribed, Reduction, build_reduction
 from ..fem.dofs import DofMap
@@ -79,11 +79,14 @@ from ..fem.materials import IsotropicMaterial
 from ..fem.mesh import ELEMENT_KINDS, ElementBlock, Mesh
 from .fitness import MEASURES
 from .rods import DEFAULT_AREA_M2, RodInterface, generate_rods, shift_directions
-
-try:  # optional: small dense factorizations are far faster on one BLAS thread
-    from threadpoolctl import threadpool_limits as _threadpool_limits
-except ImportError:  # pragma: no cover - performance only
-    _threadpool_limits = None
+from .woodbury import (
+    RegularisedInverse,
+    blas_limit,
+    capacitance,
+    regularised_inverse,
+    solve_batch,
+    spread_triplet,
+)
 
 #: Default BLAS threads of the dense interface factorizations (needs threadpoolctl; without it
 #: the BLAS default applies). Measured on the shared 2-core machine: OpenBLAS's two threads made a
@@ -101,6 +104,14 @@ WOODBURY_RESIDUAL = 1.0e-8
 WOODBURY_REFINEMENTS = 3
 #: Interface updates of :func:`prepare_fast_model`.
 UPDATES = ("schur", "woodbury")
+#: Output (focus) displacements: dense ``Q_oJ`` or one back-substitution per batch.
+OUTPUTS = ("auto", "dense", "solve")
+#: Condensation onto J: ``n_j`` back-substitutions or PARDISO's Schur-complement mode.
+CONDENSATIONS = ("auto", "solves", "pardiso")
+#: ``"auto"`` keeps the dense ``Q_oJ`` up to this many entries (1 GiB), beyond it solves.
+DENSE_OUTPUT_MAX_ENTRIES = 2**27
+#: Memory of the capacitance factors held at once in a Woodbury batch [bytes].
+CAPACITANCE_BATCH_BYTES = 2**30
 _UNIT = IsotropicMaterial(1.0, 0.0, 0.0, "unit")
 
 
@@ -138,16 +149,6 @@ def _as_parameter_array(params) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class _WoodburyData:
-    """Precomputed parts of the Woodbury update (see the module notes)."""
-
-    ainv: np.ndarray          # (S_JJ + P)^-1, (n_j, n_j)
-    u_p: sp.csr_matrix        # regularisation rows, (n_p, n_j)
-    k0: float                 # their spring stiffness [N/m]
-    y0: np.ndarray            # A^-1 g_J, (n_j,)
-
-
-@dataclass(frozen=True, eq=False)
 class FastRodModel:
     """The rod model's static response for any (E, h, alpha) without refactoring.
 
@@ -168,8 +169,9 @@ class FastRodModel:
         Elements whose nodes move by different amounts (recomputed for every h).
     output_dofs : int ndarray, shape (n_o,)
         Global DOFs whose displacements the fast path returns (the focus translations).
-    schur_jj : ndarray, shape (n_j, n_j)
-        Condensed rod-free stiffness on the interface reduced DOFs [N/m].
+    schur_jj : ndarray, shape (n_j, n_j), or None
+        Condensed rod-free stiffness on the interface reduced DOFs [N/m]; None when the
+        Woodbury inverse was formed in its place (``output="solve"``).
     n_interface_dofs : int
         ``n_j``.
     area_m2 : float
@@ -178,6 +180,10 @@ class FastRodModel:
         Sparse solver of the one-time factorization.
     blas_threads : int or None
         BLAS threads for the per-evaluation dense factorizations (None: the library default).
+    output : {"dense", "solve"}
+        Focus displacements from the dense ``Q_oJ`` or by one back-substitution per batch.
+    condensation : {"solves", "pardiso"}
+        How ``S_JJ`` was formed.
     """
 
     interfaces: tuple[RodInterface, ...]
@@ -187,7 +193,7 @@ class FastRodModel:
     s_dofs: np.ndarray
     distorted_blocks: tuple[ElementBlock, ...]
     output_dofs: np.ndarray
-    schur_jj: np.ndarray
+    schur_jj: np.ndarray | None
     area_m2: float
     backend: str
     blas_threads: int | None
@@ -196,20 +202,25 @@ class FastRodModel:
     _u0_s: np.ndarray = field(repr=False)
     _g_j: np.ndarray = field(repr=False)
     _a_o: np.ndarray = field(repr=False)
-    _q_oj: np.ndarray = field(repr=False)
+    _q_oj: np.ndarray | None = field(repr=False)
     _reduction: Reduction = field(repr=False)
     _j_free: np.ndarray = field(repr=False)
     _r_free: np.ndarray = field(repr=False)
     _k_rj: sp.csr_matrix = field(repr=False)
     _f_r: np.ndarray = field(repr=False)
     _factor_rr: Factorization | None = field(repr=False)
+    _k_jj: sp.csr_matrix = field(repr=False)
+    _f_j: np.ndarray = field(repr=False)
+    _t_o: sp.csr_matrix = field(repr=False)
     max_length_m: float | None = None
     update: str = "schur"
-    _woodbury: _WoodburyData | None = field(default=None, repr=False)
+    output: str = "dense"
+    condensation: str = "solves"
+    _woodbury: RegularisedInverse | None = field(default=None, repr=False)
 
     @property
     def n_interface_dofs(self) -> int:
-        return int(self.schur_jj.shape[0])
+        return int(self._j_free.size)
 
     def _check_reach(self, gap_m: float, length_coefficient: float) -> None:
         if self.max_length_m is not None and (
@@ -271,41 +282,73 @@ class FastRodModel:
             mats.append(k)
         return scatter(self.s_dofs.size, edofs, mats)
 
-    def _woodbury_solution(self, p: np.ndarray) -> np.ndarray | None:
-        wb = self._woodbury
+    def _rods_on_j(self, p: np.ndarray):
+        """Rod rows on J, their stiffness E A / l [N/m] and elongations from prescribed values."""
         u_s, a_l = self.rod_rows(p[1], p[2])
-        k_r = p[0] * a_l
-        u_rj = (u_s @ self._t_sj).tocsr()
-        u_all = sp.vstack([u_rj, wb.u_p]).tocsr()
-        d_all = np.concatenate([k_r, np.full(wb.u_p.shape[0], -wb.k0)])
-        x = np.asarray(u_all @ wb.ainv)                       # U A^-1, (n_u, n_j)
-        cap = np.asarray(u_all @ x.T)
-        cap[np.diag_indices_from(cap)] += 1.0 / d_all
-        c_r = k_r * (u_s @ self._u0_s)                        # prescribed values on S
-        b = self._g_j - u_rj.T @ c_r
-        y = wb.y0 - x[: k_r.size].T @ c_r
-        try:
-            lu = sla.lu_factor(cap, check_finite=False)
-        except (np.linalg.LinAlgError, ValueError):
-            return None
-        piv = np.abs(np.diag(lu[0]))
-        if not (piv.min() > SINGULAR_PIVOT_RATIO * piv.max()):
-            return None
-        def apply_inverse(v_y):  # K^-1 v given y = A^-1 v
-            return v_y - x.T @ sla.lu_solve(lu, u_all @ v_y, check_finite=False)
+        return (u_s @ self._t_sj).tocsr(), p[0] * a_l, u_s @ self._u0_s
 
-        u_j = apply_inverse(y)
-        b_norm = np.linalg.norm(b)
-        for _ in range(WOODBURY_REFINEMENTS + 1):  # iterative refinement (Wilkinson)
-            res = b - self.schur_jj @ u_j - u_rj.T @ (k_r * (u_rj @ u_j))
-            if np.linalg.norm(res) <= WOODBURY_RESIDUAL * b_norm:
-                return u_j
-            u_j = u_j + apply_inverse(wb.ainv @ res)
-        return None
+    @staticmethod
+    def _rod_forces(rods, u: np.ndarray, with_prescribed: bool) -> np.ndarray:
+        """``U_r^T k_r (U_r u [+ c0])`` per column; ``rods`` one (u_rj, k, c0) per column."""
+        out = np.empty_like(u)
+        for q, (u_rj, k, c0) in enumerate(rods):
+            e = u_rj @ u[:, q]
+            out[:, q] = u_rj.T @ (k * (e + c0 if with_prescribed else e))
+        return out
 
-    def _interface_solution(self, p: np.ndarray) -> np.ndarray | None:
-        if self._woodbury is not None:
-            return self._woodbury_solution(p)
+    def _back_substitute(self, u_j: np.ndarray) -> np.ndarray:
+        """``u_R = K_RR^-1 (f_R - K_RJ u_J)`` for columns u_j (n_j, q) -> (n_r, q)."""
+        if not self._r_free.size:
+            return np.zeros((0, u_j.shape[1]))
+        rhs = self._f_r[:, None] - self._k_rj @ np.nan_to_num(u_j)
+        return self._factor_rr.solve(rhs).reshape(self._r_free.size, -1)
+
+    def _woodbury_batch(self, p: np.ndarray):
+        """Interface solutions of a batch (and u_R when ``output="solve"``), in groups whose
+        capacitance factors fit :data:`CAPACITANCE_BATCH_BYTES`."""
+        n = p.shape[0]
+        u_j = np.full((self.n_interface_dofs, n), np.nan)
+        u_r = np.full((self._r_free.size, n), np.nan) if self.output == "solve" else None
+        n_p = self._woodbury.u_p.shape[0]
+        group, rods, held = [], [], 0
+        for i in range(n):
+            rods_i = self._rods_on_j(p[i])
+            size = 8 * (rods_i[1].size + n_p) ** 2
+            if group and held + size > CAPACITANCE_BATCH_BYTES:
+                self._woodbury_group(rods, group, u_j, u_r)
+                group, rods, held = [], [], 0
+            group.append(i)
+            rods.append(rods_i)
+            held += size
+        if group:
+            self._woodbury_group(rods, group, u_j, u_r)
+        return u_j, u_r
+
+    def _woodbury_group(self, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None) -> None:
+        """Solve one group (``rods`` per column ``cols``) into ``u_j`` / ``u_r`` in place."""
+        inv = self._woodbury
+        caps = [capacitance(inv, u_rj, k, self.blas_threads) for u_rj, k, _ in rods]
+        rhs = np.column_stack([self._g_j - u_rj.T @ (k * c0) for u_rj, k, c0 in rods])
+
+        if self.output == "solve":  # residual of the full sparse system after u_R
+            def residual(u, which):
+                ur = self._back_substitute(u)
+                r = (self._f_j[:, None] - self._k_rj.T @ ur - self._k_jj @ u
+                     - self._rod_forces([rods[c] for c in which], u, True))
+                return r, ur
+        else:  # residual of the condensed system with the dense S_JJ
+            def residual(u, which):
+                r = (rhs[:, which] - self.schur_jj @ u
+                     - self._rod_forces([rods[c] for c in which], u, False))
+                return r, None
+
+        uj, ur = solve_batch(inv, caps, rhs, residual, tol=WOODBURY_RESIDUAL,
+                             max_refinements=WOODBURY_REFINEMENTS)
+        u_j[:, cols] = uj
+        if u_r is not None and ur is not None:
+            u_r[:, cols] = ur
+
+    def _schur_solution(self, p: np.ndarray) -> np.ndarray | None:
         k_s = self.parameter_stiffness(*p)
         upd = (self._t_sj.T @ k_s @ self._t_sj).tocoo()
         upd.sum_duplicates()
@@ -321,35 +364,47 @@ class FastRodModel:
             return None
         return sla.cho_solve((c, low), b, check_finite=False)
 
+    def _solutions(self, params):
+        """``u_J`` (n_j, n) with NaN columns where singular, and ``u_R`` (n_r, n) or None."""
+        p = _as_parameter_array(params)
+        if self._woodbury is not None:
+            return self._woodbury_batch(p)
+        u_j = np.full((self.n_interface_dofs, p.shape[0]), np.nan)
+        with blas_limit(self.blas_threads):
+            for i, row in enumerate(p):
+                sol = self._schur_solution(row)
+                if sol is not None:
+                    u_j[:, i] = sol
+        return u_j, None
+
     def interface_displacements(self, params) -> np.ndarray:
         """Reduced interface unknowns ``u_J`` of a batch, shape (n, n_j); NaN rows if singular."""
-        p = _as_parameter_array(params)
-        out = np.full((p.shape[0], self.n_interface_dofs), np.nan)
-        limit = self.blas_threads is not None and _threadpool_limits is not None
-        with _threadpool_limits(self.blas_threads, user_api="blas") if limit else nullcontext():
-            for i, row in enumerate(p):
-                u_j = self._interface_solution(row)
-                if u_j is not None:
-                    out[i] = u_j
-        return out
+        return self._solutions(params)[0].T
 
     # ----------------------------------------------------------------- responses
+    def _reduced(self, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
+        """Reduced DOF vectors (n_free, n) from u_J and u_R (back-substituted if None)."""
+        if u_r is None:
+            u_r = self._back_substitute(u_j)
+        out = np.zeros((self._reduction.n_free, u_j.shape[1]))
+        out[self._j_free] = u_j
+        out[self._r_free] = u_r
+        out[:, ~np.isfinite(u_j).all(axis=0)] = np.nan
+        return out
+
     def output_displacements(self, params) -> np.ndarray:
         """Displacements of ``output_dofs`` for a batch, shape (n, n_o) [m]."""
-        u_j = self.interface_displacements(params)
-        return self._a_o[None, :] + u_j @ self._q_oj.T
+        u_j, u_r = self._solutions(params)
+        if self._q_oj is not None:
+            return self._a_o[None, :] + u_j.T @ self._q_oj.T
+        u = self._t_o @ self._reduced(u_j, u_r) + self._reduction.u0[self.output_dofs, None]
+        return u.T
 
     def displacements(self, params) -> np.ndarray:
         """Full DOF vectors for a batch, shape (n, n_dofs) [m, rad] (one extra solve each)."""
-        u_j = self.interface_displacements(params)
-        n_free = self._reduction.n_free
-        u_r = np.zeros((n_free, u_j.shape[0]))
-        u_r[self._j_free] = u_j.T
-        if self._r_free.size:
-            rhs = self._f_r[:, None] - self._k_rj @ np.nan_to_num(u_j.T)
-            u_r[self._r_free] = self._factor_rr.solve(rhs).reshape(self._r_free.size, -1)
-        u = self._reduction.expand(u_r)
-        u[:, ~np.isfinite(u_j).all(axis=1)] = np.nan
+        u_j, u_r = self._solutions(params)
+        u = self._reduction.expand(self._reduced(u_j, u_r))
+        u[:, ~np.isfinite(u_j).all(axis=0)] = np.nan
         return u.T
 
     def fitness(self, params, u_exact_o: np.ndarray, measure: str = "cosine") -> np.ndarray:
@@ -405,6 +460,8 @@ def prepare_fast_model(
     move_elements: bool = True,
     max_length_m: float | None = None,
     update: str = "schur",
+    output: str = "auto",
+    condensation: str = "auto",
 ) -> FastRodModel:
     """One-time set-up of the fast evaluation (factorization and interface Schur complement).
 
@@ -446,6 +503,15 @@ def prepare_fast_model(
     update : {"schur", "woodbury"}
         Per-evaluation solve: dense Cholesky of the interface Schur complement, or the
         Woodbury rod update (needs ``move_elements=False`` or no distorted element).
+    output : {"auto", "dense", "solve"}
+        Focus displacements from a dense ``Q_oJ`` (n_o x n_j, formed at set-up) or by one
+        back-substitution of ``K_RR`` per batch (no ``Q_oJ``; with the Woodbury update the
+        residual check then uses the full sparse system and ``S_JJ`` is overwritten by the
+        Woodbury inverse). ``"auto"``: dense up to :data:`DENSE_OUTPUT_MAX_ENTRIES` entries.
+    condensation : {"auto", "solves", "pardiso"}
+        ``S_JJ`` by ``n_j`` back-substitutions (needed for a dense ``Q_oJ``) or by PARDISO's
+        Schur-complement mode (:func:`telewing.contact.schur.schur_complement`, about one
+        factorization). ``"auto"``: PARDISO when ``output="solve"`` and PARDISO is available.
 
     Returns
     -------
@@ -453,6 +519,11 @@ def prepare_fast_model(
     """
     if update not in UPDATES:
         raise ValueError(f"fast rod model: update must be one of {UPDATES}, got {update!r}")
+    if output not in OUTPUTS:
+        raise ValueError(f"fast rod model: output must be one of {OUTPUTS}, got {output!r}")
+    if condensation not in CONDENSATIONS:
+        raise ValueError(f"fast rod model: condensation must be one of {CONDENSATIONS}, "
+                         f"got {condensation!r}")
     interfaces = tuple(interfaces)
     shift = shift_directions(mesh.n_nodes, interfaces)
     if move_elements:
@@ -494,16 +565,31 @@ def prepare_fast_model(
     is_j[j_free] = True
     r_free = np.nonzero(~is_j)[0]
 
+    output_dofs = np.asarray(output_dofs, dtype=np.int64)
+    if output == "auto":
+        output = "dense" if output_dofs.size * j_free.size <= DENSE_OUTPUT_MAX_ENTRIES else "solve"
+    if condensation == "auto":
+        condensation = ("pardiso" if output == "solve" and r_free.size and pardiso_available()
+                        else "solves")
+    if condensation == "pardiso" and output == "dense":
+        raise ValueError('fast rod model: output="dense" needs condensation="solves" '
+                         "(Q_oJ is formed from the same back-substitutions)")
+
     k_r = red.reduce_matrix(k0)
     f_r = red.reduce_load(k0, np.asarray(f, dtype=float))
     k_r_rows_r = k_r[r_free]
     k_rr = k_r_rows_r[:, r_free].tocsr()
     k_rj = k_r_rows_r[:, j_free].tocsr()
-    schur = k_r[j_free][:, j_free].toarray()
+    k_jj = k_r[j_free][:, j_free].tocsr()
+    if condensation == "pardiso" and r_free.size:  # before K_RR's own factor: lower peak
+        schur = schur_complement(k_r, j_free)
+    else:
+        schur = k_jj.toarray()
+    del k_r, k_r_rows_r
 
-    output_dofs = np.asarray(output_dofs, dtype=np.int64)
     t_o = t[output_dofs]
-    t_or, q = t_o[:, r_free].tocsr(), t_o[:, j_free].toarray()
+    t_or = t_o[:, r_free].tocsr()
+    q = t_o[:, j_free].toarray() if output == "dense" else None
     g_j = f_r[j_free].copy()
     a_o = red.u0[output_dofs].copy()
     fac = None
@@ -512,17 +598,22 @@ def prepare_fast_model(
         y_r = fac.solve(f_r[r_free])
         g_j -= k_rj.T @ y_r
         a_o += t_or @ y_r
-        for start in range(0, j_free.size, chunk_size):
-            cols = slice(start, min(start + chunk_size, j_free.size))
-            x = fac.solve(k_rj[:, cols].toarray()).reshape(r_free.size, -1)
-            schur[:, cols] -= k_rj.T @ x
-            q[:, cols] -= t_or @ x
-    schur = 0.5 * (schur + schur.T)
+        if condensation == "solves":
+            for start in range(0, j_free.size, chunk_size):
+                cols = slice(start, min(start + chunk_size, j_free.size))
+                x = fac.solve(k_rj[:, cols].toarray()).reshape(r_free.size, -1)
+                schur[:, cols] -= k_rj.T @ x
+                if q is not None:
+                    q[:, cols] -= t_or @ x
+    symmetrize_inplace(schur)
     t_sj = t_s[:, j_free].tocsr()
     woodbury = None
     if update == "woodbury":
-        woodbury = _woodbury_data(schur, g_j, t_sj, s_of, dofmap, mesh.nodes_m, interfaces,
-                                  blas_threads)
+        u_p = _regularisation_rows(t_sj, s_of, dofmap, mesh.nodes_m, interfaces)
+        with blas_limit(blas_threads if schur.shape[0] < 4000 else None):
+            woodbury = regularised_inverse(schur, u_p, overwrite=output == "solve")
+        if output == "solve":
+            schur = None  # its memory now holds the inverse
     return FastRodModel(
         interfaces=interfaces, dofmap=dofmap, base_nodes_m=mesh.nodes_m, shift=shift,
         s_dofs=s_dofs, distorted_blocks=distorted, output_dofs=output_dofs, schur_jj=schur,
@@ -530,9 +621,9 @@ def prepare_fast_model(
         blas_threads=blas_threads,
         _s_of=s_of, _t_sj=t_sj, _u0_s=red.u0[s_dofs], _g_j=g_j, _a_o=a_o,
         _q_oj=q, _reduction=red, _j_free=j_free, _r_free=r_free, _k_rj=k_rj,
-        _f_r=f_r[r_free], _factor_rr=fac,
+        _f_r=f_r[r_free], _factor_rr=fac, _k_jj=k_jj, _f_j=f_r[j_free].copy(), _t_o=t_o,
         max_length_m=None if max_length_m is None else float(max_length_m), update=update,
-        _woodbury=woodbury,
+        output=output, condensation=condensation, _woodbury=woodbury,
     )
 
 
@@ -547,40 +638,13 @@ def _candidate_nodes(nodes_m: np.ndarray, itf: RodInterface, reach_m: float | No
                            itf.middle_nodes[np.unique(pairs["j"])]])
 
 
-def _spread_triplet(points: np.ndarray) -> np.ndarray:
-    """Indices of three well-spread (non-collinear if possible) points of ``points (n, 3)``."""
-    a = 0
-    b = int(np.argmax(np.linalg.norm(points - points[a], axis=1)))
-    ab = points[b] - points[a]
-    ab = ab / max(np.linalg.norm(ab), 1e-300)
-    rel = points - points[a]
-    c = int(np.argmax(np.linalg.norm(rel - np.outer(rel @ ab, ab), axis=1)))
-    return np.unique([a, b, c])
-
-
-def _woodbury_data(schur, g_j, t_sj, s_of, dofmap, nodes_m, interfaces, blas_threads):
-    """Regularised inverse for the Woodbury update (module notes)."""
+def _regularisation_rows(t_sj, s_of, dofmap, nodes_m, interfaces) -> sp.csr_matrix:
+    """Rows on J of the Woodbury regularisation springs: the translations of three
+    well-spread wing-side interface nodes (:mod:`telewing.equivalence.woodbury`)."""
     moved = np.unique(np.concatenate([i.moved_nodes for i in interfaces]))
     cand = moved[s_of[dofmap.index[moved, 0]] >= 0] if moved.size else moved
     if cand.size == 0:
         raise ValueError("fast rod model (Woodbury): no wing-side node on the interface")
-    picks = cand[_spread_triplet(nodes_m[cand])]
+    picks = cand[spread_triplet(nodes_m[cand])]
     u_p = t_sj[s_of[dofmap.dofs(picks, (0, 1, 2))]]
-    u_p = u_p[np.diff(u_p.indptr) > 0].tocsr()
-    k0 = float(np.mean(np.diag(schur)))
-    a = schur + k0 * (u_p.T @ u_p).toarray()
-    limit = blas_threads is not None and _threadpool_limits is not None
-    with _threadpool_limits(blas_threads, user_api="blas") if limit else nullcontext():
-        try:
-            c, low = sla.cho_factor(a, lower=True, check_finite=False)
-        except np.linalg.LinAlgError as exc:
-            raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
-                             "singular: a part is free beyond a rigid motion of the wing side"
-                             ) from exc
-        piv = np.diag(c) ** 2
-        if not piv.min() > SINGULAR_PIVOT_RATIO * piv.max():
-            raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
-                             f"singular (pivot ratio {piv.min() / piv.max():.1e})")
-        ainv = sla.cho_solve((c, low), np.eye(a.shape[0]), check_finite=False)
-    ainv = 0.5 * (ainv + ainv.T)
-    return _WoodburyData(ainv=ainv, u_p=u_p, k0=k0, y0=ainv @ g_j)
+    return u_p[np.diff(u_p.indptr) > 0].tocsr()

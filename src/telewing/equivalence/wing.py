@@ -78,7 +78,7 @@ from .correlation import (
     correlate_modes,
     static_error_map,
 )
-from .fast import UPDATES, FastRodModel, prepare_fast_model
+from .fast import OUTPUTS, UPDATES, FastRodModel, prepare_fast_model
 from .fitness import MEASURES, focus_dofs
 from .identify import IdentificationResult, ParameterBounds, identify
 from .pso import PSOSettings
@@ -313,6 +313,9 @@ class IdentificationSettings:
     update : {"woodbury", "schur"}
         Per-evaluation solve of the fast path (:mod:`telewing.equivalence.fast`);
         ``"woodbury"`` needs ``wing_side_move="offset_rods"``.
+    output : {"auto", "dense", "solve"}
+        Focus displacements of the fast path from a dense ``Q_oJ`` or by back-substitution
+        (``"auto"``: dense while ``Q_oJ`` fits 1 GiB; the paper mesh needs ``"solve"``).
     """
 
     pso: PSOSettings = field(default_factory=PSOSettings)
@@ -322,6 +325,7 @@ class IdentificationSettings:
     wing_side_move: str = "offset_rods"
     measure: str = "cosine"
     update: str = "woodbury"
+    output: str = "auto"
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.area_m2) and self.area_m2 > 0.0):
@@ -335,6 +339,8 @@ class IdentificationSettings:
             raise ValueError(f"measure must be one of {sorted(MEASURES)}, got {self.measure!r}")
         if self.update not in UPDATES:
             raise ValueError(f"update must be one of {UPDATES}, got {self.update!r}")
+        if self.output not in OUTPUTS:
+            raise ValueError(f"output must be one of {OUTPUTS}, got {self.output!r}")
         if self.update == "woodbury" and self.wing_side_move != "offset_rods":
             raise ValueError('update="woodbury" needs wing_side_move="offset_rods"')
 
@@ -392,6 +398,7 @@ def prepare_wing_fitness(ref: ReferenceModel, u_exact: np.ndarray,
         out, ref.supports.prescribed, ref.supports.constraints, area_m2=settings.area_m2,
         max_gap_m=b.gap_m[1], move_elements=settings.wing_side_move == "surface_nodes",
         max_length_m=b.gap_m[1] * b.length_coefficient[1], update=settings.update,
+        output=settings.output,
     )
     return WingFitness(fast, u_exact[out], settings.measure, time.perf_counter() - t0)
 

@@ -1,0 +1,306 @@
+"""Woodbury rod update of the condensed interface system, batched over parameter sets.
+
+The interface system of :mod:`telewing.equivalence.fast` is ``K_J(p) u_J = b(p)`` with
+
+    K_J(p) = S_JJ + U_r^T diag(k_r) U_r,
+
+``S_JJ`` the rod-free Schur complement on the interface DOFs J (n_j of them, parameter-free),
+``U_r`` the rods' elongation rows on J (one row per rod, the direction cosines on the wing
+node's translations and their negatives on the middle node's) and ``k_r = E A / l`` the rods'
+axial stiffness. ``S_JJ`` is singular (the wing side hangs on the rods), so a fixed
+regularisation ``P = k_0 U_p^T U_p`` (grounded springs on the translations of three
+non-collinear wing-side nodes, ``k_0`` the mean diagonal of ``S_JJ``) makes
+``A = S_JJ + P`` positive definite; ``A^-1`` is formed once (in place: LAPACK ``potrf`` +
+``potri``). With ``U = [U_r; U_p]`` and ``D = diag(k_r, -k_0)`` (the springs removed again)
+the Sherman-Morrison-Woodbury identity (Woodbury 1950; Hager, SIAM Review 31, 1989) gives
+
+    K_J^-1 = A^-1 - A^-1 U^T C^-1 U A^-1,        C = D^-1 + U A^-1 U^T,
+
+a dense system of order ``n_rods + n_p`` instead of ``n_j``. ``C`` is factored in block form:
+its rod block ``C_rr = diag(1 / k_r) + U_r A^-1 U_r^T`` is symmetric positive definite
+(Cholesky, ``n_rods^3 / 3`` flops), and the small block of the springs is eliminated after it
+(``T = C_pp - C_pr C_rr^-1 C_rp``, order ``n_p <= 9``, LU). By the matrix determinant lemma
+``det K_J = det A det D det C_rr det T``: the rod model is singular (a mechanism) exactly when
+``T`` is; a pivot of ``T`` below :data:`SINGULAR_PIVOT_RATIO` ``/ k_0`` marks the parameter set
+singular.
+
+Batched solve (:func:`solve_batch`): the capacitance factors are formed one parameter set at a
+time (their cost depends only on the rod count), while the products with the ``n_j x n_j``
+matrix ``A^-1`` — the memory-bound part — are done for all sets at once as one matrix-matrix
+product. The subtraction of the regularisation loses digits when the rods are soft, so each
+solution is refined (Wilkinson's iterative refinement) against a residual supplied by the
+caller — either ``b - S_JJ u - U_r^T k_r U_r u`` with the dense ``S_JJ``, or the residual of the
+full sparse system after one back-substitution (which then also gives the rest of the
+displacement field); a solution whose relative residual stays above the tolerance after the
+allowed steps is reported as NaN.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from contextlib import nullcontext
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.linalg import lapack
+
+try:  # optional: small dense factorizations are far faster on one BLAS thread
+    from threadpoolctl import threadpool_limits as _threadpool_limits
+except ImportError:  # pragma: no cover - performance only
+    _threadpool_limits = None
+
+#: Pivot of the springs' block ``T`` (times ``k_0``) below which the rod model is singular.
+SINGULAR_PIVOT_RATIO = 1.0e-12
+#: Capacitance orders from which the per-set factorization uses the BLAS library's own thread
+#: count instead of the caller's limit (a dense Cholesky of this order takes a second or more).
+LARGE_CAPACITANCE = 4000
+#: Memory of one block of rows of ``U A^-1`` while the capacitance is formed [bytes].
+ROW_BLOCK_BYTES = 256 * 2**20
+
+
+def blas_limit(threads: int | None):
+    """Context manager that limits the BLAS threads (no-op for None or without threadpoolctl)."""
+    if threads is None or _threadpool_limits is None:
+        return nullcontext()
+    return _threadpool_limits(threads, user_api="blas")
+
+
+def spread_triplet(points: np.ndarray) -> np.ndarray:
+    """Indices of three well-spread (non-collinear if possible) points of ``points (n, 3)``."""
+    a = 0
+    b = int(np.argmax(np.linalg.norm(points - points[a], axis=1)))
+    ab = points[b] - points[a]
+    ab = ab / max(np.linalg.norm(ab), 1e-300)
+    rel = points - points[a]
+    c = int(np.argmax(np.linalg.norm(rel - np.outer(rel @ ab, ab), axis=1)))
+    return np.unique([a, b, c])
+
+
+@dataclass(frozen=True, eq=False)
+class RegularisedInverse:
+    """``A^-1 = (S_JJ + k_0 U_p^T U_p)^-1`` and its springs.
+
+    Attributes
+    ----------
+    ainv : ndarray, shape (n_j, n_j)
+        Symmetric [m/N].
+    u_p : csr_matrix, shape (n_p, n_j)
+        Unit rows of the regularisation springs on J.
+    k0 : float
+        Their stiffness [N/m].
+    """
+
+    ainv: np.ndarray
+    u_p: sp.csr_matrix
+    k0: float
+
+    @property
+    def n(self) -> int:
+        return int(self.ainv.shape[0])
+
+
+def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
+                        overwrite: bool = False) -> RegularisedInverse:
+    """Form ``(S_JJ + k_0 U_p^T U_p)^-1`` with ``k_0`` the mean diagonal of ``S_JJ``.
+
+    Parameters
+    ----------
+    schur : ndarray, shape (n_j, n_j)
+        Symmetric ``S_JJ`` [N/m]; C-contiguous.
+    u_p : csr_matrix, shape (n_p, n_j)
+        Rows of the springs (``n_p <= 9``).
+    overwrite : bool
+        True: ``schur`` is overwritten by the inverse (no second n_j x n_j array; the caller
+        must not use ``schur`` afterwards).
+
+    Raises
+    ------
+    ValueError
+        If ``S_JJ + P`` is singular: a part is free beyond a rigid motion of the wing side.
+    """
+    a = schur if overwrite else schur.copy()
+    k0 = float(np.mean(np.diag(a)))
+    p = (u_p.T @ u_p).tocoo()
+    a[p.row, p.col] += k0 * p.data
+    # a is symmetric: its C-order buffer is its own transpose in Fortran order, so LAPACK
+    # works in place on a.T (lower triangle for LAPACK = upper triangle of a).
+    f = a.T
+    c, info = lapack.dpotrf(f, lower=1, overwrite_a=1, clean=0)
+    if info != 0:
+        raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
+                         "singular: a part is free beyond a rigid motion of the wing side")
+    piv = np.diag(c) ** 2
+    if not piv.min() > SINGULAR_PIVOT_RATIO * piv.max():
+        raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
+                         f"singular (pivot ratio {piv.min() / piv.max():.1e})")
+    inv, info = lapack.dpotri(c, lower=1, overwrite_c=1)
+    if info != 0:  # pragma: no cover - potrf succeeded, so potri cannot fail
+        raise ValueError(f"fast rod model (Woodbury): LAPACK dpotri failed (info {info})")
+    if np.shares_memory(inv, a):
+        out = a
+    else:  # LAPACK worked on a copy (not Fortran-contiguous): take its result
+        out = np.ascontiguousarray(inv.T)
+    _mirror_upper_to_lower(out)
+    return RegularisedInverse(ainv=out, u_p=sp.csr_matrix(u_p), k0=k0)
+
+
+def _mirror_upper_to_lower(a: np.ndarray, block: int = 2048) -> None:
+    """Copy the upper triangle of ``a`` (C order) onto its lower triangle, in place."""
+    n = a.shape[0]
+    for i in range(0, n, block):
+        ii = slice(i, min(i + block, n))
+        d = a[ii, ii]
+        low = np.tril_indices(d.shape[0], -1)
+        d[low] = d.T[low]
+        for j in range(i + block, n, block):
+            jj = slice(j, min(j + block, n))
+            a[jj, ii] = a[ii, jj].T
+
+
+@dataclass(frozen=True, eq=False)
+class Capacitance:
+    """Block factorization of ``C = D^-1 + U A^-1 U^T`` for one parameter set.
+
+    Attributes
+    ----------
+    u : csr_matrix, shape (n_rods + n_p, n_j)
+        ``[U_r; U_p]``.
+    n_rods : int
+    chol_rr : tuple or None
+        ``scipy.linalg.cho_factor`` of ``C_rr`` (None without rods).
+    c_rp : ndarray, shape (n_rods, n_p)
+    t_lu : tuple or None
+        ``scipy.linalg.lu_factor`` of ``T = C_pp - C_pr C_rr^-1 C_rp`` (None without springs).
+    """
+
+    u: sp.csr_matrix
+    n_rods: int
+    chol_rr: tuple | None
+    c_rp: np.ndarray
+    t_lu: tuple | None
+
+    def solve(self, v: np.ndarray) -> np.ndarray:
+        """``C^-1 v`` for v of shape (n_rods + n_p,) or (n_rods + n_p, m)."""
+        v_r, v_p = v[: self.n_rods], v[self.n_rods:]
+        if self.t_lu is None:
+            return sla.cho_solve(self.chol_rr, v_r, check_finite=False)
+        if self.chol_rr is None:
+            return sla.lu_solve(self.t_lu, v_p, check_finite=False)
+        w_r = sla.cho_solve(self.chol_rr, v_r, check_finite=False)
+        x_p = sla.lu_solve(self.t_lu, v_p - self.c_rp.T @ w_r, check_finite=False)
+        x_r = sla.cho_solve(self.chol_rr, v_r - self.c_rp @ x_p, check_finite=False)
+        return np.concatenate([x_r, x_p])
+
+
+def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarray,
+                blas_threads: int | None = None) -> Capacitance | None:
+    """Factor the capacitance of one rod set; None if the rod model is singular.
+
+    Parameters
+    ----------
+    inv : RegularisedInverse
+    u_rods : csr_matrix, shape (n_rods, n_j)
+        Rods' elongation rows on J.
+    k_rods : ndarray, shape (n_rods,)
+        Rods' axial stiffness ``E A / l`` [N/m], > 0.
+    blas_threads : int or None
+        BLAS threads for factorizations of order below :data:`LARGE_CAPACITANCE`.
+    """
+    u = sp.vstack([sp.csr_matrix(u_rods), inv.u_p]).tocsr()
+    n_u, n_r = u.shape[0], u_rods.shape[0]
+    cap = np.empty((n_u, n_u))
+    rows = max(1, ROW_BLOCK_BYTES // (8 * inv.n))
+    for start in range(0, n_u, rows):
+        blk = slice(start, min(start + rows, n_u))
+        b = np.asarray(u[blk] @ inv.ainv)                    # rows of U A^-1
+        cap[blk] = np.asarray(u @ b.T).T
+    d_inv = np.concatenate([1.0 / np.asarray(k_rods, dtype=float),
+                            np.full(n_u - n_r, -1.0 / inv.k0)])
+    cap[np.diag_indices(n_u)] += d_inv
+    c_rr, c_rp, c_pp = cap[:n_r, :n_r], cap[:n_r, n_r:], cap[n_r:, n_r:]
+    chol = None
+    with blas_limit(blas_threads if n_r < LARGE_CAPACITANCE else None):
+        if n_r:
+            try:
+                chol = sla.cho_factor(c_rr, lower=True, overwrite_a=True, check_finite=False)
+            except np.linalg.LinAlgError:
+                return None
+            t = c_pp - c_rp.T @ sla.cho_solve(chol, c_rp, check_finite=False)
+        else:
+            t = c_pp.copy()
+    lu = None
+    if t.size:
+        lu = sla.lu_factor(0.5 * (t + t.T), check_finite=False)
+        if not np.abs(np.diag(lu[0])).min() > SINGULAR_PIVOT_RATIO / inv.k0:
+            return None
+    elif chol is None:
+        return None
+    return Capacitance(u=u, n_rods=n_r, chol_rr=chol, c_rp=np.array(c_rp), t_lu=lu)
+
+
+def _correction(inv: RegularisedInverse, caps: Sequence[Capacitance], z: np.ndarray) -> np.ndarray:
+    """``K_J^-1 (A z)`` for each column: ``z - A^-1 U^T C^-1 U z`` (one product with A^-1)."""
+    w = np.empty_like(z)
+    for k, cap in enumerate(caps):
+        w[:, k] = cap.u.T @ cap.solve(cap.u @ z[:, k])
+    return z - inv.ainv @ w
+
+
+def solve_batch(
+    inv: RegularisedInverse,
+    caps: Sequence[Capacitance | None],
+    rhs: np.ndarray,
+    residual: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray | None]],
+    *,
+    tol: float,
+    max_refinements: int,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Solve ``K_J(p_k) u_k = b_k`` for a batch, with iterative refinement.
+
+    Parameters
+    ----------
+    inv : RegularisedInverse
+    caps : sequence of Capacitance or None, length m
+        None marks a singular set (its column is NaN).
+    rhs : ndarray, shape (n_j, m)
+        ``b_k`` [N].
+    residual : callable
+        ``residual(u (n_j, q), columns (q,)) -> (r (n_j, q), aux (n_a, q) or None)``: the
+        residual ``b - K_J u`` of the given columns, and optional per-column data computed on
+        the way (returned for the final iterate of each column).
+    tol : float
+        Relative residual ``|r| / |b|`` to reach.
+    max_refinements : int
+        Refinement steps after the first solve.
+
+    Returns
+    -------
+    u : ndarray, shape (n_j, m)
+        NaN columns where singular or not converged.
+    aux : ndarray, shape (n_a, m) or None
+    """
+    m = rhs.shape[1]
+    u = np.full((inv.n, m), np.nan)
+    active = np.array([k for k, c in enumerate(caps) if c is not None], dtype=np.int64)
+    aux_all = None
+    if active.size == 0:
+        return u, aux_all
+    b_norm = np.linalg.norm(rhs, axis=0)
+    u[:, active] = _correction(inv, [caps[k] for k in active], inv.ainv @ rhs[:, active])
+    for step in range(max_refinements + 1):
+        r, aux = residual(u[:, active], active)
+        if aux is not None and aux_all is None:
+            aux_all = np.full((aux.shape[0], m), np.nan)
+        done = np.linalg.norm(r, axis=0) <= tol * b_norm[active]
+        if aux is not None:
+            aux_all[:, active[done]] = aux[:, done]
+        active, r = active[~done], r[:, ~done]
+        if active.size == 0:
+            break
+        if step == max_refinements:
+            u[:, active] = np.nan
+            break
+        u[:, active] += _correction(inv, [caps[k] for k in active], inv.ainv @ r)
+    return u, aux_all

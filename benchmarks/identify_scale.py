@@ -55,22 +55,33 @@ def main() -> None:
         pso=PSOSettings(n_particles=args.population, n_iterations=args.iterations),
         update=args.update)
     fit = prepare_wing_fitness(ref, static.u, settings)
-    print(f"fast path ({args.update}): {fit.fast.n_interface_dofs} interface DOFs, set-up "
-          f"{fit.setup_s:.1f} s, peak RSS {_peak_rss_gb():.2f} GB", flush=True)
+    fast = fit.fast
+    print(f"fast path (update {fast.update}, condensation {fast.condensation}, output "
+          f"{fast.output}): {fast.n_interface_dofs} interface DOFs, {fast.output_dofs.size} "
+          f"focus DOFs, set-up {fit.setup_s:.1f} s, peak RSS {_peak_rss_gb():.2f} GB", flush=True)
 
     rng = np.random.default_rng(0)
     b = settings.bounds
     params = np.column_stack([
         10.0 ** rng.uniform(*np.log10(b.youngs_modulus_pa), args.batch),
         rng.uniform(*b.gap_m, args.batch), rng.uniform(*b.length_coefficient, args.batch)])
+    n_rods = np.array([fast.rod_rows(h, a)[1].size for _, h, a in params])
     t = time.perf_counter()
     f = fit(params)
     per_eval = (time.perf_counter() - t) / args.batch
     print(f"per evaluation: {1e3 * per_eval:.2f} ms (batch of {args.batch} random sets, "
-          f"{int(np.isnan(f).sum())} singular)", flush=True)
+          f"{int(np.isnan(f).sum())} singular; rods per set median {np.median(n_rods):.0f}, "
+          f"max {n_rods.max()}), peak RSS {_peak_rss_gb():.2f} GB", flush=True)
     if args.no_swarm:
         return
-    res = identify_wing(ref, static.u, settings, fitness=fit)
+    t_swarm = time.perf_counter()
+
+    def progress(it, best, p):
+        print(f"  iteration {it:3d}: best F = {best:.9f} at E = {1e-6 * p.youngs_modulus_pa:.6g} "
+              f"MPa, h = {1e3 * p.gap_m:.4g} mm, alpha = {p.length_coefficient:.4g} "
+              f"({time.perf_counter() - t_swarm:.0f} s)", flush=True)
+
+    res = identify_wing(ref, static.u, settings, progress, fitness=fit)
     p = res.parameters
     print(f"swarm {args.population} x {args.iterations}: {res.timings_s['swarm_s']:.1f} s "
           f"({1e3 * res.timings_s['per_evaluation_s']:.2f} ms per evaluation); "

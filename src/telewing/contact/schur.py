@@ -18,6 +18,8 @@ import ctypes
 import numpy as np
 import scipy.sparse as sp
 
+from ..fem.dense import symmetrize_inplace
+
 
 def pardiso_available() -> bool:
     """True if MKL PARDISO can be loaded (through pypardiso)."""
@@ -102,19 +104,3 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
         call(-1, dummy)  # release all internal memory
         error.value = code
     return symmetrize_inplace(out.reshape(m, m))
-
-
-def symmetrize_inplace(a: np.ndarray, block: int = 2048) -> np.ndarray:
-    """``a <- (a + a^T) / 2`` by blocks, without an n x n temporary; returns ``a``."""
-    n = a.shape[0]
-    for i in range(0, n, block):
-        ii = slice(i, min(i + block, n))
-        d = a[ii, ii]
-        d[...] = 0.5 * (d + d.T)
-        for j in range(i + block, n, block):
-            jj = slice(j, min(j + block, n))
-            avg = 0.5 * (a[ii, jj] + a[jj, ii].T)
-            a[ii, jj] = avg
-            a[jj, ii] = avg.T
-    return a
-

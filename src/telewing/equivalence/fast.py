@@ -68,9 +68,10 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from ..contact.schur import pardiso_available, schur_complement, symmetrize_inplace
+from ..contact.schur import pardiso_available, schur_complement
 from ..fem.assembly import assemble, scatter
 from ..fem.constraints import LinearConstraints, Prescribed, Reduction, build_reduction
+from ..fem.dense import matmul, symmetrize_inplace
 from ..fem.dofs import DofMap
 from ..fem.elements import block_matrices
 from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
@@ -338,7 +339,7 @@ class FastRodModel:
                 return r, ur
         else:  # residual of the condensed system with the dense S_JJ
             def residual(u, which):
-                r = (rhs[:, which] - self.schur_jj @ u
+                r = (rhs[:, which] - matmul(self.schur_jj, u)
                      - self._rod_forces([rods[c] for c in which], u, False))
                 return r, None
 

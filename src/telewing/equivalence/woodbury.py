@@ -11,8 +11,9 @@ axial stiffness. ``S_JJ`` is singular (the wing side hangs on the rods), so a fi
 regularisation ``P = k_0 U_p^T U_p`` (grounded springs on the translations of three
 non-collinear wing-side nodes, ``k_0`` the mean diagonal of ``S_JJ``) makes
 ``A = S_JJ + P`` positive definite; ``A^-1`` is formed once (in place: LAPACK ``potrf`` +
-``potri``). With ``U = [U_r; U_p]`` and ``D = diag(k_r, -k_0)`` (the springs removed again)
-the Sherman-Morrison-Woodbury identity (Woodbury 1950; Hager, SIAM Review 31, 1989) gives
+``potri``, :mod:`telewing.fem.dense`). With ``U = [U_r; U_p]`` and ``D = diag(k_r, -k_0)``
+(the springs removed again) the Sherman-Morrison-Woodbury identity (Woodbury 1950; Hager,
+SIAM Review 31, 1989) gives
 
     K_J^-1 = A^-1 - A^-1 U^T C^-1 U A^-1,        C = D^-1 + U A^-1 U^T,
 
@@ -44,7 +45,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
-from scipy.linalg import lapack
+
+from ..fem.dense import SpdFactor, matmul, spd_factor, spd_inverse_inplace
 
 try:  # optional: small dense factorizations are far faster on one BLAS thread
     from threadpoolctl import threadpool_limits as _threadpool_limits
@@ -124,39 +126,15 @@ def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
     k0 = float(np.mean(np.diag(a)))
     p = (u_p.T @ u_p).tocoo()
     a[p.row, p.col] += k0 * p.data
-    # a is symmetric: its C-order buffer is its own transpose in Fortran order, so LAPACK
-    # works in place on a.T (lower triangle for LAPACK = upper triangle of a).
-    f = a.T
-    c, info = lapack.dpotrf(f, lower=1, overwrite_a=1, clean=0)
-    if info != 0:
+    res = spd_inverse_inplace(a)
+    if res is None:
         raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
                          "singular: a part is free beyond a rigid motion of the wing side")
-    piv = np.diag(c) ** 2
+    out, piv = res
     if not piv.min() > SINGULAR_PIVOT_RATIO * piv.max():
         raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
                          f"singular (pivot ratio {piv.min() / piv.max():.1e})")
-    inv, info = lapack.dpotri(c, lower=1, overwrite_c=1)
-    if info != 0:  # pragma: no cover - potrf succeeded, so potri cannot fail
-        raise ValueError(f"fast rod model (Woodbury): LAPACK dpotri failed (info {info})")
-    if np.shares_memory(inv, a):
-        out = a
-    else:  # LAPACK worked on a copy (not Fortran-contiguous): take its result
-        out = np.ascontiguousarray(inv.T)
-    _mirror_upper_to_lower(out)
     return RegularisedInverse(ainv=out, u_p=sp.csr_matrix(u_p), k0=k0)
-
-
-def _mirror_upper_to_lower(a: np.ndarray, block: int = 2048) -> None:
-    """Copy the upper triangle of ``a`` (C order) onto its lower triangle, in place."""
-    n = a.shape[0]
-    for i in range(0, n, block):
-        ii = slice(i, min(i + block, n))
-        d = a[ii, ii]
-        low = np.tril_indices(d.shape[0], -1)
-        d[low] = d.T[low]
-        for j in range(i + block, n, block):
-            jj = slice(j, min(j + block, n))
-            a[jj, ii] = a[ii, jj].T
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,8 +146,8 @@ class Capacitance:
     u : csr_matrix, shape (n_rods + n_p, n_j)
         ``[U_r; U_p]``.
     n_rods : int
-    chol_rr : tuple or None
-        ``scipy.linalg.cho_factor`` of ``C_rr`` (None without rods).
+    chol_rr : SpdFactor or None
+        Cholesky factor of ``C_rr`` (None without rods).
     c_rp : ndarray, shape (n_rods, n_p)
     t_lu : tuple or None
         ``scipy.linalg.lu_factor`` of ``T = C_pp - C_pr C_rr^-1 C_rp`` (None without springs).
@@ -177,7 +155,7 @@ class Capacitance:
 
     u: sp.csr_matrix
     n_rods: int
-    chol_rr: tuple | None
+    chol_rr: SpdFactor | None
     c_rp: np.ndarray
     t_lu: tuple | None
 
@@ -185,12 +163,12 @@ class Capacitance:
         """``C^-1 v`` for v of shape (n_rods + n_p,) or (n_rods + n_p, m)."""
         v_r, v_p = v[: self.n_rods], v[self.n_rods:]
         if self.t_lu is None:
-            return sla.cho_solve(self.chol_rr, v_r, check_finite=False)
+            return self.chol_rr.solve(v_r)
         if self.chol_rr is None:
             return sla.lu_solve(self.t_lu, v_p, check_finite=False)
-        w_r = sla.cho_solve(self.chol_rr, v_r, check_finite=False)
+        w_r = self.chol_rr.solve(v_r)
         x_p = sla.lu_solve(self.t_lu, v_p - self.c_rp.T @ w_r, check_finite=False)
-        x_r = sla.cho_solve(self.chol_rr, v_r - self.c_rp @ x_p, check_finite=False)
+        x_r = self.chol_rr.solve(v_r - self.c_rp @ x_p)
         return np.concatenate([x_r, x_p])
 
 
@@ -208,28 +186,41 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
     blas_threads : int or None
         BLAS threads for factorizations of order below :data:`LARGE_CAPACITANCE`.
     """
-    u = sp.vstack([sp.csr_matrix(u_rods), inv.u_p]).tocsr()
-    n_u, n_r = u.shape[0], u_rods.shape[0]
-    cap = np.empty((n_u, n_u))
-    rows = max(1, ROW_BLOCK_BYTES // (8 * inv.n))
-    for start in range(0, n_u, rows):
-        blk = slice(start, min(start + rows, n_u))
-        b = np.asarray(u[blk] @ inv.ainv)                    # rows of U A^-1
-        cap[blk] = np.asarray(u @ b.T).T
-    d_inv = np.concatenate([1.0 / np.asarray(k_rods, dtype=float),
-                            np.full(n_u - n_r, -1.0 / inv.k0)])
-    cap[np.diag_indices(n_u)] += d_inv
-    c_rr, c_rp, c_pp = cap[:n_r, :n_r], cap[:n_r, n_r:], cap[n_r:, n_r:]
+    u_r, u_p = sp.csr_matrix(u_rods), inv.u_p
+    n_r, n_p = u_r.shape[0], u_p.shape[0]
+    u = sp.vstack([u_r, u_p]).tocsr()
+    u.sum_duplicates()
+    # Only the rows and columns of A^-1 on the touched DOFs t enter: C = U_t A^-1_tt U_t^T.
+    t = np.unique(u.indices)
+    if t.size <= inv.n // 2:
+        g = inv.ainv[np.ix_(t, t)]
+        u_loc = sp.csr_matrix((u.data, np.searchsorted(t, u.indices), u.indptr),
+                              shape=(u.shape[0], t.size))
+    else:
+        g, u_loc = inv.ainv, u
+    idx, val = _padded_rows(u_loc)
+    c_rr, c_rp, c_pp = np.empty((n_r, n_r)), np.empty((n_r, n_p)), np.empty((n_p, n_p))
+    rows = max(1, ROW_BLOCK_BYTES // (8 * g.shape[0]))
+    for start in range(0, n_r + n_p, rows):
+        stop = min(start + rows, n_r + n_p)
+        k = np.asarray(u_loc[start:stop] @ g)                 # rows of U A^-1 on t
+        c = _times_rows_transposed(k, idx, val)               # (stop - start, n_r + n_p)
+        r0, r1 = min(start, n_r), min(stop, n_r)
+        c_rr[r0:r1], c_rp[r0:r1] = c[: r1 - r0, :n_r], c[: r1 - r0, n_r:]
+        if stop > n_r:
+            c_pp[max(start, n_r) - n_r: stop - n_r] = c[r1 - start:, n_r:]
+    k_rods = np.asarray(k_rods, dtype=float)
+    c_rr[np.diag_indices(n_r)] += 1.0 / k_rods
+    c_pp[np.diag_indices(n_p)] -= 1.0 / inv.k0
     chol = None
     with blas_limit(blas_threads if n_r < LARGE_CAPACITANCE else None):
         if n_r:
-            try:
-                chol = sla.cho_factor(c_rr, lower=True, overwrite_a=True, check_finite=False)
-            except np.linalg.LinAlgError:
+            chol = spd_factor(c_rr, overwrite=True)
+            if chol is None:
                 return None
-            t = c_pp - c_rp.T @ sla.cho_solve(chol, c_rp, check_finite=False)
+            t = c_pp - c_rp.T @ chol.solve(c_rp)
         else:
-            t = c_pp.copy()
+            t = c_pp
     lu = None
     if t.size:
         lu = sla.lu_factor(0.5 * (t + t.T), check_finite=False)
@@ -237,7 +228,27 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
             return None
     elif chol is None:
         return None
-    return Capacitance(u=u, n_rods=n_r, chol_rr=chol, c_rp=np.array(c_rp), t_lu=lu)
+    return Capacitance(u=u, n_rods=n_r, chol_rr=chol, c_rp=c_rp, t_lu=lu)
+
+
+def _padded_rows(m: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """Column indices and values of each row of ``m`` padded to the longest row (value 0)."""
+    nnz = np.diff(m.indptr)
+    w = int(nnz.max()) if nnz.size else 0
+    idx = np.zeros((m.shape[0], w), dtype=np.int64)
+    val = np.zeros((m.shape[0], w))
+    pos = np.arange(m.indices.size) - np.repeat(m.indptr[:-1], nnz)
+    rows = np.repeat(np.arange(m.shape[0]), nnz)
+    idx[rows, pos], val[rows, pos] = m.indices, m.data
+    return idx, val
+
+
+def _times_rows_transposed(k: np.ndarray, idx: np.ndarray, val: np.ndarray) -> np.ndarray:
+    """``k @ M^T`` for ``M`` given by padded rows (idx, val): gathers, no transposed copy."""
+    out = k[:, idx[:, 0]] * val[:, 0]
+    for c in range(1, idx.shape[1]):
+        out += k[:, idx[:, c]] * val[:, c]
+    return out
 
 
 def _correction(inv: RegularisedInverse, caps: Sequence[Capacitance], z: np.ndarray) -> np.ndarray:
@@ -245,7 +256,7 @@ def _correction(inv: RegularisedInverse, caps: Sequence[Capacitance], z: np.ndar
     w = np.empty_like(z)
     for k, cap in enumerate(caps):
         w[:, k] = cap.u.T @ cap.solve(cap.u @ z[:, k])
-    return z - inv.ainv @ w
+    return z - matmul(inv.ainv, w)
 
 
 def solve_batch(
@@ -288,7 +299,7 @@ def solve_batch(
     if active.size == 0:
         return u, aux_all
     b_norm = np.linalg.norm(rhs, axis=0)
-    u[:, active] = _correction(inv, [caps[k] for k in active], inv.ainv @ rhs[:, active])
+    u[:, active] = _correction(inv, [caps[k] for k in active], matmul(inv.ainv, rhs[:, active]))
     for step in range(max_refinements + 1):
         r, aux = residual(u[:, active], active)
         if aux is not None and aux_all is None:
@@ -302,5 +313,5 @@ def solve_batch(
         if step == max_refinements:
             u[:, active] = np.nan
             break
-        u[:, active] += _correction(inv, [caps[k] for k in active], inv.ainv @ r)
+        u[:, active] += _correction(inv, [caps[k] for k in active], matmul(inv.ainv, r))
     return u, aux_all

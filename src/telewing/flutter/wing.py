@@ -44,23 +44,37 @@ def wing_planform(model: WingModel) -> WingPlanform:
 
 
 def wing_modal_basis(
-    model: WingModel, dofmap: DofMap, modes: ModalSolution, n_modes: int | None = None
+    model: WingModel, dofmap: DofMap, modes: ModalSolution, n_modes: int | None = None,
+    structural_damping_g: float = 0.0, max_points: int = DEFAULT_SPLINE_POINTS,
 ) -> ModalBasis:
-    """Modal z-displacements of the exposed upper skin.
+    """The flutter basis of a morph state: uz of its modes at the spline nodes.
 
     Parameters
     ----------
     model : WingModel
+        The wing at the state's extension (global coordinates) [m].
     dofmap : DofMap
     modes : ModalSolution
-        Mass-normalised modes of the wing (reference or equivalent model).
+        ``phi`` (n_dofs, n_modes) mass-normalised, ``frequencies_hz`` (n_modes,), of the
+        reference or an equivalent model.
     n_modes : int, optional
         Use the first ``n_modes`` (default all).
+    structural_damping_g : float
+        Modal structural damping g of every mode.
+    max_points : int
+        Cap on the spline points (:func:`spline_nodes`).
+
+    Returns
+    -------
+    ModalBasis
+        Points (n_points, 3) [m], w (n_points, n_modes); negative frequencies (rigid-body
+        round-off) are set to 0.
     """
-    nodes = spline_nodes(model)
+    nodes = spline_nodes(model, max_points)
     n = modes.n_modes if n_modes is None else int(n_modes)
     if not 1 <= n <= modes.n_modes:
         raise ValueError(f"n_modes must be in [1, {modes.n_modes}], got {n_modes}")
     freqs = np.maximum(modes.frequencies_hz[:n], 0.0)
     return ModalBasis.from_dof_modes(model.mesh.nodes_m[nodes], modes.phi[:, :n],
-                                     dofmap.index[nodes, 2], freqs)
+                                     dofmap.index[nodes, 2], freqs,
+                                     np.full(n, float(structural_damping_g)))

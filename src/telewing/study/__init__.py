@@ -14,7 +14,8 @@ The stages are importable one by one from :mod:`telewing.study.stages` and
 :mod:`telewing.study.flutter_stage`.
 """
 
-from .flutter_stage import FlutterPointResult, exposed_planform, flutter_point, modal_basis
+from ..flutter.wing import wing_modal_basis
+from .flutter_stage import FlutterPointResult, exposed_planform, flutter_point
 from .outputs import write_outputs
 from .runner import StudyResult, run_study, study_executor
 from .stages import (
@@ -28,6 +29,7 @@ from .stages import (
 )
 
 __all__ = [
+    "wing_modal_basis",
     "FlutterPointResult",
     "IdentificationStageResult",
     "ReferenceResult",
@@ -37,7 +39,6 @@ __all__ = [
     "flutter_point",
     "identification_stage",
     "mesh_stage",
-    "modal_basis",
     "reference_stage",
     "run_study",
     "state_stage",

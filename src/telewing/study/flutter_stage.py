@@ -20,8 +20,6 @@ from ..aero.gaf import PistonAerodynamics, piston_aerodynamics
 from ..aero.panels import WingPlanform
 from ..aero.piston import PistonTheory
 from ..config import FlutterConfig
-from ..fem.dofs import DofMap
-from ..fem.modal import ModalSolution
 from ..flutter import (
     AeroelasticSystem,
     FlutterPoints,
@@ -37,40 +35,9 @@ from ..flutter import (
 # which would make the spline singular; the skins move together in the bending and torsion
 # modes that flutter); re-exported for the study's callers.
 from ..flutter.wing import (
-    DEFAULT_SPLINE_POINTS,
     SPLINE_NODE_SET,  # noqa: F401
-    spline_nodes,
-)
-from ..geometry.model import WingModel
+    )
 from ..geometry.settings import GeometrySettings
-
-
-def modal_basis(model: WingModel, dofmap: DofMap, modes: ModalSolution,
-                structural_damping_g: float = 0.0,
-                max_points: int = DEFAULT_SPLINE_POINTS) -> ModalBasis:
-    """The flutter basis of a morph state: uz of its mass-normalised modes at the spline nodes.
-
-    Parameters
-    ----------
-    model : WingModel
-        The wing at the state's extension (global coordinates) [m].
-    dofmap : DofMap
-    modes : ModalSolution
-        ``phi`` (n_dofs, n_modes) mass-normalised, ``frequencies_hz`` (n_modes,).
-    structural_damping_g : float
-        Modal structural damping g of every mode.
-    max_points : int
-        Cap on the spline points (:func:`telewing.flutter.wing.spline_nodes`).
-
-    Returns
-    -------
-    ModalBasis
-        Points (n_points, 3) [m], w (n_points, n_modes).
-    """
-    nodes = spline_nodes(model, max_points)
-    return ModalBasis.from_dof_modes(model.mesh.nodes_m[nodes], modes.phi,
-                                     dofmap.index[nodes, 2], modes.frequencies_hz,
-                                     np.full(modes.frequencies_hz.size, structural_damping_g))
 
 
 def exposed_planform(geometry: GeometrySettings, extension_m: float) -> WingPlanform:

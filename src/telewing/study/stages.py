@@ -36,10 +36,11 @@ from ..equivalence.wing import (
 from ..fem.dofs import DofMap
 from ..fem.modal import ModalSolution
 from ..flutter import ModalBasis
+from ..flutter.wing import wing_modal_basis
 from ..geometry.model import WingMesh, WingModel
 from ..geometry.settings import WingSettings
 from ..geometry.wing_mesh import build_wing_mesh
-from .flutter_stage import exposed_planform, modal_basis
+from .flutter_stage import exposed_planform
 
 
 def mesh_stage(settings: WingSettings) -> WingMesh:
@@ -155,8 +156,9 @@ def _state_from_modes(model: WingModel, eq, modes: ModalSolution, config: Config
     e = float(model.extension_m)
     return StateResult(e, eq.parameters, modes.frequencies_hz.copy(),
                        translations(eq.dofmap, modes.phi),
-                       modal_basis(model, eq.dofmap, modes, config.flutter.structural_damping_g,
-                                   config.flutter.spline_max_points),
+                       wing_modal_basis(model, eq.dofmap, modes, None,
+                                        config.flutter.structural_damping_g,
+                                        config.flutter.spline_max_points),
                        exposed_planform(config.geometry, e), eq.n_rods, seconds)
 
 

@@ -92,15 +92,24 @@ def _offset_grids(model: StructuralModel) -> tuple[np.ndarray, list[np.ndarray]]
     return table, grid_ids
 
 
+def _named_homogeneous(items, names, values_of, message: str):
+    """``(item, name)`` pairs (missing names empty); ValueError(message) if an item's
+    prescribed values are not all zero (the deck has no enforced motion)."""
+    names = list(names) + [""] * len(items)
+    for item, name in zip(items, names, strict=False):
+        if np.any(values_of(item) != 0.0):
+            raise ValueError(message)
+        yield item, name
+
+
 def _spc_cards(bdf, model: StructuralModel, n_offset: int) -> int:
     """SPC1 of the prescribed DOFs and of the rotations telewing does not have; returns the count
     of SPC1 cards."""
     node_of, comp_of = model.dofmap.node_of_dof()
     count = 0
-    names = list(model.prescribed_names) + [""] * len(model.prescribed)
-    for p, name in zip(model.prescribed, names, strict=False):
-        if np.any(p.values != 0.0):
-            raise ValueError("the deck has no enforced motion: prescribed values must be zero")
+    for p, name in _named_homogeneous(
+            model.prescribed, model.prescribed_names, lambda p: p.values,
+            "the deck has no enforced motion: prescribed values must be zero"):
         dofs = np.unique(p.dofs)
         mask = np.zeros(model.mesh.n_nodes, dtype=np.int64)  # bit c: component c prescribed
         np.bitwise_or.at(mask, node_of[dofs], np.left_shift(1, comp_of[dofs]))
@@ -130,10 +139,9 @@ def _mpc_cards(bdf, model: StructuralModel, offsets) -> int:
     """One MPC per constraint row (slave first) and three per offset rod end; returns the count."""
     node_of, comp_of = model.dofmap.node_of_dof()
     count = 0
-    names = list(model.constraint_names) + [""] * len(model.constraints)
-    for lc, name in zip(model.constraints, names, strict=False):
-        if np.any(lc.rhs != 0.0):
-            raise ValueError("multipoint constraints of the deck must be homogeneous (rhs = 0)")
+    for lc, name in _named_homogeneous(
+            model.constraints, model.constraint_names, lambda lc: lc.rhs,
+            "multipoint constraints of the deck must be homogeneous (rhs = 0)"):
         mat = lc.matrix.tocsr()
         mat.sum_duplicates()
         for r in range(lc.n_rows):

@@ -1,0 +1,57 @@
+"""Dense SPD algebra (telewing.fem.dense): MKL and scipy paths against numpy."""
+
+import numpy as np
+import pytest
+
+import telewing.fem.dense as dense
+
+
+def _spd(n, seed=0):
+    rng = np.random.default_rng(seed)
+    b = rng.standard_normal((n, n))
+    return b @ b.T + n * np.eye(n)
+
+
+@pytest.fixture(params=["scipy", "mkl"])
+def backend(request, monkeypatch):
+    if request.param == "mkl":
+        if not dense.mkl_available():
+            pytest.skip("MKL not available")
+        monkeypatch.setattr(dense, "MKL_FROM", 1)
+    else:
+        monkeypatch.setattr(dense, "MKL_FROM", 10**9)
+    return request.param
+
+
+def test_factor_solve_inverse_and_product(backend):
+    a = _spd(300)
+    rng = np.random.default_rng(1)
+    b = rng.standard_normal((300, 7))
+    fac = dense.spd_factor(a)
+    assert fac.backend == backend
+    np.testing.assert_allclose(a @ fac.solve(b), b, atol=1e-10)
+    np.testing.assert_allclose(a @ fac.solve(b[:, 0]), b[:, 0], atol=1e-10)
+    np.testing.assert_allclose(np.log(fac.pivots).sum(), np.linalg.slogdet(a)[1], rtol=1e-12)
+    inv, piv = dense.spd_inverse_inplace(a.copy())
+    np.testing.assert_allclose(inv, np.linalg.inv(a), atol=1e-14)
+    np.testing.assert_array_equal(inv, inv.T)
+    np.testing.assert_allclose(piv, fac.pivots, rtol=1e-12)
+    np.testing.assert_allclose(dense.matmul(a, b), a @ b, rtol=1e-13)
+
+
+def test_not_positive_definite_is_none(backend):
+    a = _spd(50)
+    a[10, 10] = -1e6
+    assert dense.spd_factor(a) is None
+    assert dense.spd_inverse_inplace(a.copy()) is None
+
+
+def test_overwrite_uses_the_buffer_and_shapes_are_checked(backend):
+    a = _spd(40)
+    a0 = a.copy()
+    fac = dense.spd_factor(a, overwrite=True)
+    np.testing.assert_allclose(a0 @ fac.solve(np.ones(40)), np.ones(40), atol=1e-10)
+    with pytest.raises(ValueError, match="square"):
+        dense.spd_factor(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        dense.spd_factor(np.asfortranarray(_spd(5))[:, :5].T[::1, :][:, ::-1])

@@ -55,3 +55,13 @@ def test_overwrite_uses_the_buffer_and_shapes_are_checked(backend):
         dense.spd_factor(np.zeros((3, 4)))
     with pytest.raises(ValueError, match="C-contiguous"):
         dense.spd_factor(np.asfortranarray(_spd(5))[:, :5].T[::1, :][:, ::-1])
+
+
+def test_factor_of_a_square_block_of_a_larger_matrix(backend):
+    big = _spd(60)
+    block = big[:45, :45]
+    want = np.linalg.solve(big[:45, :45], np.arange(45.0))
+    fac = dense.spd_factor(block, overwrite=True)
+    np.testing.assert_allclose(fac.solve(np.arange(45.0)), want, rtol=1e-10)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        dense.spd_inverse_inplace(_spd(60)[:45, :45])

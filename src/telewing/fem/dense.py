@@ -61,12 +61,15 @@ def _ptr(a: np.ndarray):
     return a.ctypes.data_as(_PD)
 
 
-def _check_square(a: np.ndarray) -> int:
+def _check_square(a: np.ndarray) -> tuple[int, int]:
+    """Order and leading dimension (row stride in elements) of a square block with contiguous
+    rows: a C-contiguous matrix or a square sub-block ``m[:k, :k]`` of one."""
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.dtype != np.float64:
         raise ValueError(f"expected a square float64 matrix, got {a.dtype} {a.shape}")
-    if not a.flags.c_contiguous:
-        raise ValueError("expected a C-contiguous matrix")
-    return int(a.shape[0])
+    n = int(a.shape[0])
+    if n > 1 and not (a.strides[1] == 8 and a.strides[0] >= 8 * n and a.strides[0] % 8 == 0):
+        raise ValueError("expected a C-contiguous matrix (or a square block of one)")
+    return n, (int(a.strides[0]) // 8 if n > 1 else 1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +88,7 @@ class SpdFactor:
     pivots: np.ndarray
     backend: str
     _buffer: object
+    _lda: int = 0
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         b = np.asarray(b, dtype=float)
@@ -94,7 +98,7 @@ class SpdFactor:
         nrhs = 1 if x.ndim == 1 else x.shape[1]
         info = _I32(0)
         _mkl().dpotrs_(ctypes.c_char_p(b"L"), ctypes.byref(_I32(self.n)),
-                       ctypes.byref(_I32(nrhs)), _ptr(self._buffer), ctypes.byref(_I32(self.n)),
+                       ctypes.byref(_I32(nrhs)), _ptr(self._buffer), ctypes.byref(_I32(self._lda)),
                        _ptr(x), ctypes.byref(_I32(self.n)), ctypes.byref(info))
         return np.ascontiguousarray(x)
 
@@ -102,22 +106,24 @@ class SpdFactor:
 def spd_factor(a: np.ndarray, overwrite: bool = False) -> SpdFactor | None:
     """Cholesky factorization of the symmetric matrix ``a`` (n, n); None if not positive definite.
 
-    ``overwrite=True`` lets the factorization use ``a``'s memory (its contents are then lost).
+    ``overwrite=True`` lets the factorization use ``a``'s memory (its contents are then lost);
+    ``a`` may be a square block ``m[:k, :k]`` of a C-contiguous matrix.
     """
-    n = _check_square(a)
+    n, lda = _check_square(a)
     if not _use_mkl(n):
         try:
             c = sla.cho_factor(a, lower=True, overwrite_a=overwrite, check_finite=False)
         except np.linalg.LinAlgError:
             return None
         return SpdFactor(n, np.diag(c[0]) ** 2, "scipy", c)
-    buf = a if overwrite else a.copy()
+    if not overwrite:
+        a, lda = a.copy(), n
     info = _I32(0)
-    _mkl().dpotrf_(ctypes.c_char_p(b"L"), ctypes.byref(_I32(n)), _ptr(buf),
-                   ctypes.byref(_I32(n)), ctypes.byref(info))
+    _mkl().dpotrf_(ctypes.c_char_p(b"L"), ctypes.byref(_I32(n)), _ptr(a),
+                   ctypes.byref(_I32(lda)), ctypes.byref(info))
     if info.value != 0:
         return None
-    return SpdFactor(n, np.diag(buf) ** 2, "mkl", buf)
+    return SpdFactor(n, np.diag(a) ** 2, "mkl", a, lda)
 
 
 def spd_inverse_inplace(a: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -129,7 +135,9 @@ def spd_inverse_inplace(a: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         ``a`` now holding the symmetric inverse and the factor's pivots (squared diagonal), or
         None (``a`` destroyed) if ``a`` is not positive definite.
     """
-    n = _check_square(a)
+    n, lda = _check_square(a)
+    if lda != n:
+        raise ValueError("spd_inverse_inplace: expected a C-contiguous matrix")
     if _use_mkl(n):
         lib, info = _mkl(), _I32(0)
         args = (ctypes.c_char_p(b"L"), ctypes.byref(_I32(n)), _ptr(a), ctypes.byref(_I32(n)),

@@ -37,18 +37,20 @@ def _full_solution(mdl, itf, p, prescribed, constraints):
 #: (update, output, condensation) of the fast path; the Woodbury update needs rods-only
 #: parameters (the rigidly moved part).
 PATHS = [
-    ("schur", "dense", "solves"),
-    ("schur", "solve", "solves"),
-    ("schur", "solve", "pardiso"),
-    ("woodbury", "dense", "solves"),
-    ("woodbury", "solve", "pardiso"),
+    ("schur", "dense", "solves", "off"),
+    ("schur", "solve", "solves", "off"),
+    ("schur", "solve", "pardiso", "off"),
+    ("woodbury", "dense", "solves", "off"),
+    ("woodbury", "solve", "pardiso", "off"),
+    ("woodbury", "solve", "pardiso", "on"),
+    ("woodbury", "dense", "solves", "on"),
 ]
 
 
 @pytest.mark.parametrize("path", PATHS, ids=["-".join(p) for p in PATHS])
 @pytest.mark.parametrize("rigid", [True, False], ids=["rigid-part", "surface-nodes"])
 def test_fast_path_equals_the_assembled_rod_model(rigid, path):
-    update, output, condensation = path
+    update, output, condensation, krylov = path
     if update == "woodbury" and not rigid:
         pytest.skip("the Woodbury update needs rods-only parameters")
     mdl = two_layer_cantilever()
@@ -56,9 +58,9 @@ def test_fast_path_equals_the_assembled_rod_model(rigid, path):
     out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
     fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [itf], mdl.f, out, mdl.prescribed,
                             mdl.constraints, max_gap_m=0.7 * MM, update=update, output=output,
-                            condensation=condensation)
-    assert (fm.update, fm.output, fm.condensation) == path
-    assert (fm.schur_jj is None) == (path == ("woodbury", "solve", "pardiso"))
+                            condensation=condensation, krylov=krylov)
+    assert (fm.update, fm.output, fm.condensation, fm.krylov) == (*path[:3], krylov == "on")
+    assert (fm.schur_jj is None) == (path == ("woodbury", "solve", "pardiso", "off"))
     assert len(fm.distorted_blocks) == (0 if rigid else 1)
     u_fast = fm.displacements(PARAMS)
     u_out = fm.output_displacements(PARAMS)
@@ -96,7 +98,7 @@ def test_auto_output_switches_to_back_substitution_beyond_the_dense_limit(monkey
     assert (small.output, small.condensation) == ("dense", "solves")
     monkeypatch.setattr(fast, "DENSE_OUTPUT_MAX_ENTRIES", out.size * small.n_interface_dofs - 1)
     big = prepare_fast_model(*args, update="woodbury")
-    assert (big.output, big.condensation) == ("solve", "pardiso") and big.schur_jj is None
+    assert (big.output, big.condensation, big.krylov) == ("solve", "pardiso", True)
     a, b = small.output_displacements(PARAMS), big.output_displacements(PARAMS)
     assert np.linalg.norm(a - b) <= 1e-9 * np.linalg.norm(a)
     with pytest.raises(ValueError, match="needs condensation"):

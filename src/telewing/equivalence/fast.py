@@ -78,6 +78,7 @@ from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
 from ..fem.linsolve import Factorization, factorize
 from ..fem.materials import IsotropicMaterial
 from ..fem.mesh import ELEMENT_KINDS, ElementBlock, Mesh
+from . import deflated_cg
 from .fitness import MEASURES
 from .rods import DEFAULT_AREA_M2, RodInterface, generate_rods, shift_directions
 from .woodbury import (
@@ -111,6 +112,13 @@ OUTPUTS = ("auto", "dense", "solve")
 CONDENSATIONS = ("auto", "solves", "pardiso")
 #: ``"auto"`` keeps the dense ``Q_oJ`` up to this many entries (1 GiB), beyond it solves.
 DENSE_OUTPUT_MAX_ENTRIES = 2**27
+#: Relative interface residual the deflated PCG must reach (with the dense S_JJ); the columns
+#: that do not reach it go to the Woodbury update. Every solution is then checked against
+#: :data:`WOODBURY_RESIDUAL` like a Woodbury one.
+KRYLOV_TOL = 1.0e-8
+#: Deflated PCG before the Woodbury update: ``"auto"`` = with ``output="solve"`` (large
+#: interfaces; keeps S_JJ next to its regularised inverse).
+KRYLOV = ("auto", "on", "off")
 #: Memory of the capacitance factors held at once in a Woodbury batch [bytes].
 CAPACITANCE_BATCH_BYTES = 2**30
 _UNIT = IsotropicMaterial(1.0, 0.0, 0.0, "unit")
@@ -217,7 +225,9 @@ class FastRodModel:
     update: str = "schur"
     output: str = "dense"
     condensation: str = "solves"
+    krylov: bool = False
     _woodbury: RegularisedInverse | None = field(default=None, repr=False)
+    _krylov: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
     def n_interface_dofs(self) -> int:
@@ -305,49 +315,86 @@ class FastRodModel:
         return self._factor_rr.solve(rhs).reshape(self._r_free.size, -1)
 
     def _woodbury_batch(self, p: np.ndarray):
-        """Interface solutions of a batch (and u_R when ``output="solve"``), in groups whose
-        capacitance factors fit :data:`CAPACITANCE_BATCH_BYTES`."""
+        """Interface solutions of a batch (and u_R when ``output="solve"``): deflated PCG first
+        when enabled, the Woodbury update for the rest, in groups whose capacitance factors fit
+        :data:`CAPACITANCE_BATCH_BYTES`."""
         n = p.shape[0]
         u_j = np.full((self.n_interface_dofs, n), np.nan)
         u_r = np.full((self._r_free.size, n), np.nan) if self.output == "solve" else None
+        rods = [self._rods_on_j(row) for row in p]
+        todo = np.arange(n)
+        if self.krylov:
+            todo = self._krylov_group(rods, u_j, u_r)
         n_p = self._woodbury.u_p.shape[0]
-        group, rods, held = [], [], 0
-        for i in range(n):
-            rods_i = self._rods_on_j(p[i])
-            size = 8 * (rods_i[1].size + n_p) ** 2
+        group, held = [], 0
+        for i in todo:
+            size = 8 * (rods[i][1].size + n_p) ** 2
             if group and held + size > CAPACITANCE_BATCH_BYTES:
                 self._woodbury_group(rods, group, u_j, u_r)
-                group, rods, held = [], [], 0
-            group.append(i)
-            rods.append(rods_i)
+                group, held = [], 0
+            group.append(int(i))
             held += size
         if group:
             self._woodbury_group(rods, group, u_j, u_r)
         return u_j, u_r
 
-    def _woodbury_group(self, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None) -> None:
-        """Solve one group (``rods`` per column ``cols``) into ``u_j`` / ``u_r`` in place."""
-        inv = self._woodbury
-        caps = [capacitance(inv, u_rj, k, self.blas_threads) for u_rj, k, _ in rods]
-        rhs = np.column_stack([self._g_j - u_rj.T @ (k * c0) for u_rj, k, c0 in rods])
+    def _rhs(self, rods, cols) -> np.ndarray:
+        return np.column_stack([self._g_j - rods[c][0].T @ (rods[c][1] * rods[c][2])
+                                for c in cols])
 
-        if self.output == "solve":  # residual of the full sparse system after u_R
-            def residual(u, which):
-                ur = self._back_substitute(u)
-                r = (self._f_j[:, None] - self._k_rj.T @ ur - self._k_jj @ u
-                     - self._rod_forces([rods[c] for c in which], u, True))
-                return r, ur
-        else:  # residual of the condensed system with the dense S_JJ
-            def residual(u, which):
-                r = (rhs[:, which] - matmul(self.schur_jj, u)
-                     - self._rod_forces([rods[c] for c in which], u, False))
-                return r, None
+    def _residual(self, rods, cols, rhs: np.ndarray, u: np.ndarray):
+        """``b - K_J u`` of columns ``cols`` (rhs (n_j, q), u (n_j, q)) and, for
+        ``output="solve"``, the back-substituted u_R: the residual of the full sparse system
+        after u_R equals the condensed one and needs no dense S_JJ."""
+        rods_q = [rods[c] for c in cols]
+        if self.output == "solve":
+            ur = self._back_substitute(u)
+            r = (self._f_j[:, None] - self._k_rj.T @ ur - self._k_jj @ u
+                 - self._rod_forces(rods_q, u, True))
+            return r, ur
+        return rhs - matmul(self.schur_jj, u) - self._rod_forces(rods_q, u, False), None
+
+    def _woodbury_group(self, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None) -> None:
+        """Solve columns ``cols`` by the Woodbury update into ``u_j`` / ``u_r`` in place."""
+        inv = self._woodbury
+        caps = [capacitance(inv, rods[c][0], rods[c][1], self.blas_threads) for c in cols]
+        rhs = self._rhs(rods, cols)
+        cols = np.asarray(cols)
+
+        def residual(u, which):
+            return self._residual(rods, cols[which], rhs[:, which], u)
 
         uj, ur = solve_batch(inv, caps, rhs, residual, tol=WOODBURY_RESIDUAL,
                              max_refinements=WOODBURY_REFINEMENTS)
         u_j[:, cols] = uj
         if u_r is not None and ur is not None:
             u_r[:, cols] = ur
+
+    def _krylov_group(self, rods, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
+        """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`); the
+        converged ones that pass the residual check are written into ``u_j`` / ``u_r``.
+        Returns the columns left for the Woodbury update."""
+        cols = np.arange(len(rods))
+        rhs = self._rhs(rods, cols)
+        z, sz = self._krylov
+
+        def apply_k(x, which):
+            return matmul(self.schur_jj, x) + self._rod_forces([rods[c] for c in which], x,
+                                                                  False)
+
+        kz = [sz + u_rj.T @ (k[:, None] * (u_rj @ z)) for u_rj, k, _ in rods]
+        x, conv = deflated_cg.solve(apply_k, lambda r: matmul(self._woodbury.ainv, r), z, kz,
+                                    rhs, tol=KRYLOV_TOL)
+        if conv.any():
+            c = cols[conv]
+            r, ur = self._residual(rods, c, rhs[:, c], x[:, c])
+            good = np.linalg.norm(r, axis=0) <= WOODBURY_RESIDUAL * np.linalg.norm(rhs[:, c],
+                                                                                    axis=0)
+            u_j[:, c[good]] = x[:, c[good]]
+            if u_r is not None and ur is not None:
+                u_r[:, c[good]] = ur[:, good]
+            conv[c[~good]] = False
+        return cols[~conv]
 
     def _schur_solution(self, p: np.ndarray) -> np.ndarray | None:
         k_s = self.parameter_stiffness(*p)
@@ -463,6 +510,7 @@ def prepare_fast_model(
     update: str = "schur",
     output: str = "auto",
     condensation: str = "auto",
+    krylov: str = "auto",
 ) -> FastRodModel:
     """One-time set-up of the fast evaluation (factorization and interface Schur complement).
 
@@ -513,6 +561,10 @@ def prepare_fast_model(
         ``S_JJ`` by ``n_j`` back-substitutions (needed for a dense ``Q_oJ``) or by PARDISO's
         Schur-complement mode (:func:`telewing.contact.schur.schur_complement`, about one
         factorization). ``"auto"``: PARDISO when ``output="solve"`` and PARDISO is available.
+    krylov : {"auto", "on", "off"}
+        With the Woodbury update: try deflated PCG on each set first (cheap for many rods
+        that are not very stiff) and keep ``S_JJ`` next to its inverse (one more n_j x n_j
+        array). ``"auto"``: on with ``output="solve"``.
 
     Returns
     -------
@@ -522,6 +574,8 @@ def prepare_fast_model(
         raise ValueError(f"fast rod model: update must be one of {UPDATES}, got {update!r}")
     if output not in OUTPUTS:
         raise ValueError(f"fast rod model: output must be one of {OUTPUTS}, got {output!r}")
+    if krylov not in KRYLOV:
+        raise ValueError(f"fast rod model: krylov must be one of {KRYLOV}, got {krylov!r}")
     if condensation not in CONDENSATIONS:
         raise ValueError(f"fast rod model: condensation must be one of {CONDENSATIONS}, "
                          f"got {condensation!r}")
@@ -608,13 +662,19 @@ def prepare_fast_model(
                     q[:, cols] -= t_or @ x
     symmetrize_inplace(schur)
     t_sj = t_s[:, j_free].tocsr()
-    woodbury = None
+    woodbury = krylov_data = None
+    use_krylov = update == "woodbury" and (krylov == "on" or (krylov == "auto"
+                                                              and output == "solve"))
     if update == "woodbury":
         u_p = _regularisation_rows(t_sj, s_of, dofmap, mesh.nodes_m, interfaces)
+        in_place = output == "solve" and not use_krylov
         with blas_limit(blas_threads if schur.shape[0] < 4000 else None):
-            woodbury = regularised_inverse(schur, u_p, overwrite=output == "solve")
-        if output == "solve":
+            woodbury = regularised_inverse(schur, u_p, overwrite=in_place)
+        if in_place:
             schur = None  # its memory now holds the inverse
+        if use_krylov:  # orthonormal basis of A^-1 U_p^T (A^-1 symmetric)
+            z = np.linalg.qr(np.asarray(u_p @ woodbury.ainv).T)[0]
+            krylov_data = (z, matmul(schur, z))
     return FastRodModel(
         interfaces=interfaces, dofmap=dofmap, base_nodes_m=mesh.nodes_m, shift=shift,
         s_dofs=s_dofs, distorted_blocks=distorted, output_dofs=output_dofs, schur_jj=schur,
@@ -625,6 +685,7 @@ def prepare_fast_model(
         _f_r=f_r[r_free], _factor_rr=fac, _k_jj=k_jj, _f_j=f_r[j_free].copy(), _t_o=t_o,
         max_length_m=None if max_length_m is None else float(max_length_m), update=update,
         output=output, condensation=condensation, _woodbury=woodbury,
+        krylov=use_krylov, _krylov=krylov_data,
     )
 
 

@@ -1,0 +1,142 @@
+"""Deflated preconditioned conjugate gradients on the condensed interface system, batched.
+
+For rod sets with many rods the Woodbury capacitance (:mod:`.woodbury`) is large (its order is
+the rod count: about 10^4 on the paper mesh at long reach, a few seconds of Cholesky each),
+while the interface matrix ``K_J = S_JJ + U_r^T diag(k_r) U_r`` differs from the regularised
+``A = S_JJ + P`` (whose inverse the Woodbury update forms anyway) mainly in the few directions
+where ``S_JJ`` is singular or nearly so (the wing side hangs on the rods). There the system is
+solved by conjugate gradients preconditioned with ``M = A^-1`` and deflated with an orthonormal
+basis Z of ``A^-1 U_p^T`` — the subspace that contains the null space of ``S_JJ`` (if
+``S_JJ v = 0`` then ``A v = P v`` and ``v = k_0 A^-1 U_p^T (U_p v)``).
+
+Deflated PCG of Saad, Yeung, Erhel and Guyomarc'h (SIAM J. Sci. Comput. 21, 2000): start from
+``x_0 = Z E^-1 Z^T b`` (``E = Z^T K_J Z``) so that the residual is orthogonal to Z, and keep
+the search directions K_J-orthogonal to Z, ``p = z - Z E^-1 (K_J Z)^T z`` with ``z = M r``.
+
+Two things measured on the wing decide the details: Z must be orthonormal (with the raw
+``A^-1 U_p^T``, of size ~1e-9 m/N, ``E`` had eigenvalues down to 1e-37 and the iteration
+diverged), and the recursive residual stagnates near 1e-7 relative (``S_JJ`` has a condition
+number of ~1e16: eigenvalues from 1e-6 to 1.6e10 N/m on the coarse wing) and then drifts away.
+So the iteration is restarted from the true residual (``solve``: iterative refinement with
+deflated PCG as the inner solver), which reaches the 1e-9 level in 2-3 restarts of 2-20
+iterations each for soft and moderately stiff rods. Long, stiff rod sets (for example
+E = 1000 GPa, h = 1 mm, alpha = 10) converge slowly; the caller then falls back to the direct
+Woodbury solve. Every product with the two ``n_j x n_j`` matrices is done for the whole batch
+at once (one matrix-matrix product each per iteration).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+ApplyK = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _cg(apply_k: ApplyK, apply_m, z: np.ndarray, e_fac: Sequence, kz: Sequence[np.ndarray],
+        b: np.ndarray, cols: np.ndarray, tol: float, max_iterations: int) -> np.ndarray:
+    """Deflated PCG for the columns ``cols`` of the batch; returns the iterates (n, q)."""
+    def deflate(v, which):  # v - Z E^-1 (K Z)^T v, per column
+        out = v.copy()
+        for q, c in enumerate(which):
+            out[:, q] -= z @ sla.cho_solve(e_fac[c], kz[c].T @ v[:, q], check_finite=False)
+        return out
+
+    n, m = b.shape
+    x = np.column_stack([z @ sla.cho_solve(e_fac[c], z.T @ b[:, q], check_finite=False)
+                         for q, c in enumerate(cols)])
+    b_norm = np.linalg.norm(b, axis=0)
+    pos = np.arange(m)                     # positions in the batch still iterating
+    r = b - apply_k(x, cols)
+    zr = apply_m(r)
+    p = deflate(zr, cols)
+    rz = np.einsum("ij,ij->j", r, zr)
+    for _ in range(max_iterations):
+        w = apply_k(p, cols[pos])
+        pw = np.einsum("ij,ij->j", p, w)
+        ok = (pw > 0.0) & np.isfinite(pw)
+        alpha = np.where(ok, rz / np.where(ok, pw, 1.0), 0.0)
+        x[:, pos] += alpha * p
+        r -= alpha * w
+        keep = ok & (np.linalg.norm(r, axis=0) > tol * b_norm[pos])
+        if not keep.any():
+            break
+        pos, r, p, rz = pos[keep], r[:, keep], p[:, keep], rz[keep]
+        zr = apply_m(r)
+        rz_new = np.einsum("ij,ij->j", r, zr)
+        p = deflate(zr, cols[pos]) + (rz_new / rz) * p
+        rz = rz_new
+    return x
+
+
+def solve(
+    apply_k: ApplyK,
+    apply_m: Callable[[np.ndarray], np.ndarray],
+    z: np.ndarray,
+    kz: Sequence[np.ndarray],
+    b: np.ndarray,
+    *,
+    tol: float,
+    inner_tol: float = 1.0e-5,
+    max_inner: int = 30,
+    max_restarts: int = 3,
+    min_progress: float = 1.0e-3,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``K_k x_k = b_k`` for a batch of SPD systems that share Z and M.
+
+    Parameters
+    ----------
+    apply_k : callable
+        ``apply_k(x (n, q), columns (q,)) -> K x`` for the given columns of the batch.
+    apply_m : callable
+        ``apply_m(r (n, q)) -> M r`` (the shared preconditioner).
+    z : ndarray, shape (n, d)
+        Orthonormal deflation basis.
+    kz : sequence of ndarray, shape (n, d) each, length m
+        ``K_k Z`` per system.
+    b : ndarray, shape (n, m)
+    tol : float
+        Relative true residual ``|b - K x| / |b|`` to reach.
+    inner_tol, max_inner : float, int
+        Relative residual and iteration limit of each inner deflated PCG.
+    max_restarts : int
+        Inner solves from the true residual (iterative refinement steps).
+    min_progress : float
+        A column whose true residual has not fallen below ``min_progress |b|`` after the first
+        inner solve is given up (it would not converge in the allowed steps).
+
+    Returns
+    -------
+    x : ndarray, shape (n, m)
+    converged : bool ndarray, shape (m,)
+        False where the tolerance was not reached (also where ``E`` is not positive
+        definite, i.e. the rods leave the wing side free); x is then the last iterate.
+    """
+    n, m = b.shape
+    e_fac: list = []
+    for k in range(m):
+        try:
+            e_fac.append(sla.cho_factor(z.T @ kz[k], lower=True, check_finite=False))
+        except (np.linalg.LinAlgError, ValueError):
+            e_fac.append(None)
+    x = np.zeros((n, m))
+    converged = np.zeros(m, dtype=bool)
+    active = np.array([k for k in range(m) if e_fac[k] is not None], dtype=np.int64)
+    b_norm = np.linalg.norm(b, axis=0)
+    for step in range(max_restarts + 1):
+        if active.size == 0:
+            break
+        r = b[:, active] - apply_k(x[:, active], active)
+        norm = np.linalg.norm(r, axis=0)
+        done = norm <= tol * b_norm[active]
+        converged[active[done]] = True
+        keep = ~done & np.isfinite(norm)
+        if step >= 1:
+            keep &= norm <= min_progress * b_norm[active]
+        active, r = active[keep], r[:, keep]
+        if step == max_restarts or active.size == 0:
+            break
+        x[:, active] += _cg(apply_k, apply_m, z, e_fac, kz, r, active, inner_tol, max_inner)
+    return x, converged

@@ -194,3 +194,28 @@ def test_two_interfaces_with_opposite_normals_sandwich():
         k, _ = assemble(model.mesh, dm)
         u = solve_static(k, f, red).u
         assert np.linalg.norm(uf - u) <= 1e-8 * np.linalg.norm(u)
+
+
+def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
+    from dataclasses import replace
+
+    from telewing.equivalence import deflated_cg
+
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
+                            mdl.prescribed, mdl.constraints, update="woodbury", output="solve")
+    assert fm.krylov and fm.schur_jj is not None
+    seen = []
+    solve = deflated_cg.solve
+
+    def spy(*args, **kwargs):
+        x, conv = solve(*args, **kwargs)
+        seen.append(conv.copy())
+        return x, conv
+
+    monkeypatch.setattr(deflated_cg, "solve", spy)
+    u_pcg = fm.output_displacements(PARAMS)
+    assert seen and seen[0].sum() >= 2  # most sets solved by PCG, the rest by Woodbury
+    u_wood = replace(fm, krylov=False).output_displacements(PARAMS)
+    assert np.all(np.linalg.norm(u_pcg - u_wood, axis=1) <= 2e-8 * np.linalg.norm(u_wood, axis=1))

@@ -99,7 +99,7 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
     schur = replace(fast, _woodbury=None)  # the same set-up through the dense Schur solve
     # the paper-size path: PARDISO Schur complement, no Q_oJ, back-substitution per batch
     big = prepare_wing_fitness(ref, reference[1], IdentificationSettings(output="solve")).fast
-    assert (big.output, big.condensation, big.schur_jj) == ("solve", "pardiso", None)
+    assert (big.output, big.condensation, big.krylov) == ("solve", "pardiso", True)
     u_wood = fast.displacements(PARAMS)
     u_schur = schur.displacements(PARAMS)
     u_big = big.displacements(PARAMS)

@@ -311,7 +311,7 @@ class FastRodModel:
         """``u_R = K_RR^-1 (f_R - K_RJ u_J)`` for columns u_j (n_j, q) -> (n_r, q)."""
         if not self._r_free.size:
             return np.zeros((0, u_j.shape[1]))
-        rhs = self._f_r[:, None] - self._k_rj @ np.nan_to_num(u_j)
+        rhs = np.subtract(self._f_r[:, None], self._k_rj @ np.nan_to_num(u_j), order="F")
         return self._factor_rr.solve(rhs).reshape(self._r_free.size, -1)
 
     def _woodbury_batch(self, p: np.ndarray):

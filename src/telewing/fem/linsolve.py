@@ -161,7 +161,7 @@ def _pardiso(a: sp.csr_matrix, positive_definite: bool, refinement_steps: int) -
 
     def solve(b: np.ndarray) -> np.ndarray:
         b = np.asfortranarray(b, dtype=float)
-        x = np.zeros_like(b)
+        x = np.empty_like(b, order="F")  # PARDISO writes every entry
         error = ctypes.c_int32(0)
         solver._mkl_pardiso(*fixed, ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
                             solver.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),

@@ -53,6 +53,15 @@ largest rod length ``alpha h`` that will be evaluated (plus the largest move) ca
 a rod; such nodes are left out of ``S``, which shrinks ``n_J``. Asking for a longer rod later
 is an error.
 
+Large interfaces (``output="solve"``, chosen automatically when ``Q_oJ`` would exceed
+:data:`DENSE_OUTPUT_MAX_ENTRIES`; the paper mesh: ``n_J = 21,024``): ``S_JJ`` comes from
+PARDISO's Schur-complement mode (about one factorization instead of ``n_J`` solves), ``Q_oJ``
+is never formed — the focus displacements come from one batched back-substitution of
+``K_RR`` — and the Woodbury solutions are checked against the residual of the full sparse
+system (:mod:`telewing.equivalence.woodbury`). Deflated PCG (``krylov``,
+:mod:`telewing.equivalence.deflated_cg`) is tried first on every set; the sets it does not
+solve go to the Woodbury update.
+
 Offset rods (``move_elements=False``): the moved nodes' shift by ``h`` enters the rods'
 geometry (length, direction) only; the continuum keeps its coordinates and no element is
 distorted. See :mod:`telewing.equivalence.wing` for why the telescopic wing uses this.

@@ -34,8 +34,7 @@ def _full_solution(mdl, itf, p, prescribed, constraints):
     return solve_static(k, mdl.f, red).u
 
 
-#: (update, output, condensation) of the fast path; the Woodbury update needs rods-only
-#: parameters (the rigidly moved part).
+#: (update, output, condensation, krylov) of the fast path.
 PATHS = [
     ("schur", "dense", "solves", "off"),
     ("schur", "solve", "solves", "off"),
@@ -45,14 +44,17 @@ PATHS = [
     ("woodbury", "solve", "pardiso", "on"),
     ("woodbury", "dense", "solves", "on"),
 ]
+#: (rigid, path) cases: the Woodbury update needs rods-only parameters, so it runs on the
+#: rigidly moved part only (with a distorted layer it is an error, tested below).
+CASES = [(rigid, path) for rigid in (True, False) for path in PATHS
+         if rigid or path[0] == "schur"]
 
 
-@pytest.mark.parametrize("path", PATHS, ids=["-".join(p) for p in PATHS])
-@pytest.mark.parametrize("rigid", [True, False], ids=["rigid-part", "surface-nodes"])
+@pytest.mark.parametrize(("rigid", "path"), CASES,
+                         ids=[("rigid-part-" if r else "surface-nodes-") + "-".join(p)
+                              for r, p in CASES])
 def test_fast_path_equals_the_assembled_rod_model(rigid, path):
     update, output, condensation, krylov = path
-    if update == "woodbury" and not rigid:
-        pytest.skip("the Woodbury update needs rods-only parameters")
     mdl = two_layer_cantilever()
     itf = _interface(mdl, rigid)
     out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
@@ -216,6 +218,24 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
 
     monkeypatch.setattr(deflated_cg, "solve", spy)
     u_pcg = fm.output_displacements(PARAMS)
-    assert seen and seen[0].sum() >= 2  # most sets solved by PCG, the rest by Woodbury
+    assert len(seen) == 1 and seen[0].all()  # every set of PARAMS converges by PCG here
     u_wood = replace(fm, krylov=False).output_displacements(PARAMS)
+    # both pass the 1e-8 residual check against the same system: they differ by at most 2e-8
     assert np.all(np.linalg.norm(u_pcg - u_wood, axis=1) <= 2e-8 * np.linalg.norm(u_wood, axis=1))
+    # a PCG that reaches nothing hands every set to the Woodbury update: same answers
+    import telewing.equivalence.fast as fast
+
+    monkeypatch.setattr(fast, "KRYLOV_TOL", 0.0)
+    seen.clear()
+    u_fallback = fm.output_displacements(PARAMS)
+    assert len(seen) == 1 and not seen[0].any()
+    np.testing.assert_array_equal(u_fallback, u_wood)
+
+
+def test_woodbury_with_a_distorted_element_layer_is_an_error():
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    with pytest.raises(ValueError, match="needs rods-only parameters"):
+        prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, False)], mdl.f, out,
+                           mdl.prescribed, mdl.constraints, max_gap_m=0.7 * MM,
+                           update="woodbury")

@@ -16,6 +16,8 @@ def _spd(n, seed=0):
 def backend(request, monkeypatch):
     if request.param == "mkl":
         if not dense.mkl_available():
+            # MKL comes with pypardiso (a dependency); without it telewing.fem.dense uses
+            # scipy only, so there is no MKL path to test on such a machine.
             pytest.skip("MKL not available")
         monkeypatch.setattr(dense, "MKL_FROM", 1)
     else:

@@ -128,7 +128,8 @@ def solve(
     for step in range(max_restarts + 1):
         if active.size == 0:
             break
-        r = b[:, active] - apply_k(x[:, active], active)
+        # x = 0 at the start: its residual is b itself (no product with K)
+        r = b[:, active] - apply_k(x[:, active], active) if step else b[:, active].copy()
         norm = np.linalg.norm(r, axis=0)
         done = norm <= tol * b_norm[active]
         converged[active[done]] = True

@@ -91,6 +91,7 @@ from . import deflated_cg
 from .fitness import MEASURES
 from .rods import DEFAULT_AREA_M2, RodInterface, generate_rods, shift_directions
 from .woodbury import (
+    LARGE_CAPACITANCE,
     RegularisedInverse,
     blas_limit,
     capacitance,
@@ -564,8 +565,9 @@ def prepare_fast_model(
     output : {"auto", "dense", "solve"}
         Focus displacements from a dense ``Q_oJ`` (n_o x n_j, formed at set-up) or by one
         back-substitution of ``K_RR`` per batch (no ``Q_oJ``; with the Woodbury update the
-        residual check then uses the full sparse system and ``S_JJ`` is overwritten by the
-        Woodbury inverse). ``"auto"``: dense up to :data:`DENSE_OUTPUT_MAX_ENTRIES` entries.
+        residual check then uses the full sparse system, and without ``krylov`` ``S_JJ`` is
+        overwritten by the Woodbury inverse). ``"auto"``: dense up to
+        :data:`DENSE_OUTPUT_MAX_ENTRIES` entries.
     condensation : {"auto", "solves", "pardiso"}
         ``S_JJ`` by ``n_j`` back-substitutions (needed for a dense ``Q_oJ``) or by PARDISO's
         Schur-complement mode (:func:`telewing.contact.schur.schur_complement`, about one
@@ -669,7 +671,8 @@ def prepare_fast_model(
                 schur[:, cols] -= k_rj.T @ x
                 if q is not None:
                     q[:, cols] -= t_or @ x
-    symmetrize_inplace(schur)
+    if condensation == "solves":  # PARDISO's Schur complement comes back symmetrised
+        symmetrize_inplace(schur)
     t_sj = t_s[:, j_free].tocsr()
     woodbury = krylov_data = None
     use_krylov = update == "woodbury" and (krylov == "on" or (krylov == "auto"
@@ -677,7 +680,7 @@ def prepare_fast_model(
     if update == "woodbury":
         u_p = _regularisation_rows(t_sj, s_of, dofmap, mesh.nodes_m, interfaces)
         in_place = output == "solve" and not use_krylov
-        with blas_limit(blas_threads if schur.shape[0] < 4000 else None):
+        with blas_limit(blas_threads if schur.shape[0] < LARGE_CAPACITANCE else None):
             woodbury = regularised_inverse(schur, u_p, overwrite=in_place)
         if in_place:
             schur = None  # its memory now holds the inverse

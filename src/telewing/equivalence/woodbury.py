@@ -196,23 +196,22 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
     u.sum_duplicates()
     n_u = n_r + n_p
     # Only the rows and columns of A^-1 on the touched DOFs t enter: C = U_t A^-1_tt U_t^T.
-    t = np.unique(u.indices)
-    if t.size <= inv.n // 2:
-        g = inv.ainv[np.ix_(t, t)]
-        u_loc = sp.csr_matrix((u.data, np.searchsorted(t, u.indices), u.indptr),
-                              shape=(n_u, t.size))
+    touched = np.unique(u.indices)
+    if touched.size <= inv.n // 2:
+        g = inv.ainv[np.ix_(touched, touched)]
+        u_loc = sp.csr_matrix((u.data, np.searchsorted(touched, u.indices), u.indptr),
+                              shape=(n_u, touched.size))
     else:
         g, u_loc = inv.ainv, u
     cap = np.empty((n_u, n_u))
     rows = max(1, ROW_BLOCK_BYTES // (8 * g.shape[0]))
-    threads = os.cpu_count() or 1
-    parallel = n_u >= THREADED_FROM and threads > 1
-    with ThreadPoolExecutor(threads) if parallel else nullcontext() as pool:
+    threads = (os.cpu_count() or 1) if n_u >= THREADED_FROM else 1
+    with ThreadPoolExecutor(threads) if threads > 1 else nullcontext() as pool:
         for start in range(0, n_u, rows):
             blk = slice(start, min(start + rows, n_u))
             k = np.empty((blk.stop - start, g.shape[0]))
-            _sparse_times(u_loc[blk], g, pool, k)             # rows of U A^-1
-            _sparse_times(u_loc, np.ascontiguousarray(k.T), pool, cap[:, blk])  # C symmetric
+            _sparse_times(u_loc[blk], g, k, pool, threads)    # rows of U A^-1
+            _sparse_times(u_loc, np.ascontiguousarray(k.T), cap[:, blk], pool, threads)  # C sym.
     cap[np.diag_indices(n_u)] += np.concatenate(
         [1.0 / np.asarray(k_rods, dtype=float), np.full(n_p, -1.0 / inv.k0)])
     c_rr, c_rp, c_pp = cap[:n_r, :n_r], cap[:n_r, n_r:], cap[n_r:, n_r:]
@@ -235,9 +234,9 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
     return Capacitance(u=u, n_rods=n_r, chol_rr=chol, c_rp=np.array(c_rp), t_lu=lu)
 
 
-def _sparse_times(m: sp.csr_matrix, d: np.ndarray, pool, out: np.ndarray) -> None:
-    """``out[...] = m @ d`` (sparse x dense); with a thread pool, by blocks of rows in parallel
-    (scipy's sparse kernels release the GIL: 1.6-1.8x on two cores, measured)."""
+def _sparse_times(m: sp.csr_matrix, d: np.ndarray, out: np.ndarray, pool, threads: int) -> None:
+    """``out[...] = m @ d`` (sparse x dense); with a thread pool, in ``threads`` blocks of rows
+    in parallel (scipy's sparse kernels release the GIL: 1.6-1.8x on two cores, measured)."""
     if pool is None or m.shape[0] < 2:
         out[...] = m @ d
         return
@@ -245,7 +244,7 @@ def _sparse_times(m: sp.csr_matrix, d: np.ndarray, pool, out: np.ndarray) -> Non
     def rows(r):
         out[r[0]: r[-1] + 1] = m[r[0]: r[-1] + 1] @ d
 
-    parts = [r for r in np.array_split(np.arange(m.shape[0]), pool._max_workers) if r.size]
+    parts = [r for r in np.array_split(np.arange(m.shape[0]), threads) if r.size]
     list(pool.map(rows, parts))
 
 

@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from telewing.contact.reference import build_reference_model, reference_modes, reference_static
+from telewing.contact.reference import (
+    build_reference_model,
+    contact_layout,
+    reference_modes,
+    reference_static,
+)
 from telewing.contact.wing import SupportSettings
 from telewing.geometry.settings import preset
 from telewing.geometry.wing_mesh import build_wing_mesh
@@ -46,3 +51,18 @@ def test_touching_state_modes_and_loaded_base_state(wing_mesh):
 def test_support_forms_are_validated():
     with pytest.raises(ValueError, match="supports.spanwise_lock must be one of"):
         SupportSettings(spanwise_lock="all")
+
+
+def test_the_layout_is_the_reference_without_its_matrices(wing_mesh):
+    model = wing_mesh.at_extension(1.5)
+    ref, layout = build_reference_model(model), contact_layout(model)
+    assert not hasattr(layout, "k") and ref.k.shape == (ref.dofmap.n_dofs,) * 2
+    np.testing.assert_array_equal(layout.dofmap.index, ref.dofmap.index)
+    assert layout.couplings.keys() == ref.couplings.keys()
+    for name, c in ref.couplings.items():
+        assert layout.couplings[name].area_m2 == c.area_m2
+    for a, b in zip(layout.supports.prescribed, ref.supports.prescribed, strict=True):
+        np.testing.assert_array_equal(a.dofs, b.dofs)
+    for a, b in zip(layout.supports.constraints, ref.supports.constraints, strict=True):
+        assert abs(a.matrix - b.matrix).max() == 0.0
+    np.testing.assert_array_equal(layout.lower_skin_pressure(2.0), ref.lower_skin_pressure(2.0))

@@ -6,7 +6,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from telewing.contact.reference import build_reference_model, reference_modes, reference_static
+from telewing.contact.reference import (
+    build_reference_model,
+    contact_layout,
+    reference_modes,
+    reference_static,
+)
 from telewing.equivalence.fitness import focus_dofs
 from telewing.equivalence.pso import PSOSettings
 from telewing.equivalence.rods import LENGTH_TOLERANCE, RodParameters
@@ -97,8 +102,11 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
     assert fast.update == "woodbury" and not fast.distorted_blocks
     assert fast.output == "dense"
     schur = replace(fast, _woodbury=None)  # the same set-up through the dense Schur solve
-    # the paper-size path: PARDISO Schur complement, no Q_oJ, back-substitution per batch
-    big = prepare_wing_fitness(ref, reference[1], IdentificationSettings(output="solve")).fast
+    # the paper-size path: PARDISO Schur complement, no Q_oJ, back-substitution per batch;
+    # prepared from the layout alone, as the study does (no reference K and M in memory)
+    layout = contact_layout(ref.model)
+    assert not hasattr(layout, "k") and not hasattr(layout, "m")
+    big = prepare_wing_fitness(layout, reference[1], IdentificationSettings(output="solve")).fast
     assert (big.output, big.condensation, big.krylov) == ("solve", "pardiso", True)
     u_wood = fast.displacements(PARAMS)
     u_schur = schur.displacements(PARAMS)

@@ -19,15 +19,17 @@ from .wing import DEFAULT_SUPPORTS, SupportSettings, WingSupports, wing_coupling
 
 
 @dataclass(frozen=True)
-class ReferenceModel:
-    """Assembled contact model of the wing at one extension length.
+class ContactLayout:
+    """The wing at one extension with its DOF map, contact pairings and supports: everything of
+    the contact reference but its matrices.
+
+    The identification's fast path and the correlation need only this; building it skips the
+    assembly of K and M (about 2 GB at the paper preset).
 
     Attributes
     ----------
     model : WingModel
     dofmap : DofMap
-    k, m : csr_matrix, shape (n_dofs, n_dofs)
-        Stiffness [N/m] and mass [kg] without contact.
     couplings : dict of str to MortarCoupling
         ``"upper"`` and ``"lower"`` interfaces.
     supports : WingSupports
@@ -35,8 +37,6 @@ class ReferenceModel:
 
     model: WingModel
     dofmap: DofMap
-    k: sp.csr_matrix
-    m: sp.csr_matrix
     couplings: dict[str, MortarCoupling]
     supports: WingSupports
 
@@ -47,15 +47,44 @@ class ReferenceModel:
                    for faces in self.model.face_sets["lower_skin"].arrays())
 
 
+@dataclass(frozen=True)
+class ReferenceModel(ContactLayout):
+    """Assembled contact model of the wing at one extension length.
+
+    Attributes
+    ----------
+    model, dofmap, couplings, supports
+        As :class:`ContactLayout`.
+    k, m : csr_matrix, shape (n_dofs, n_dofs)
+        Stiffness [N/m] and mass [kg] without contact.
+    """
+
+    k: sp.csr_matrix
+    m: sp.csr_matrix
+
+
+def contact_layout(
+    model: WingModel, supports: SupportSettings = DEFAULT_SUPPORTS
+) -> ContactLayout:
+    """Number the DOFs, pair the wing's contact interfaces and build its supports (no assembly)."""
+    dofmap = build_dof_map(model.mesh)
+    couplings = wing_couplings(model, supports.slave_side)
+    return ContactLayout(model, dofmap, couplings,
+                         wing_supports(model, dofmap, couplings, supports))
+
+
+def with_matrices(layout: ContactLayout, k: sp.csr_matrix, m: sp.csr_matrix) -> ReferenceModel:
+    """The reference model of ``layout`` with its assembled stiffness ``k`` [N/m] and mass ``m``
+    [kg], shape (n_dofs, n_dofs)."""
+    return ReferenceModel(layout.model, layout.dofmap, layout.couplings, layout.supports, k, m)
+
+
 def build_reference_model(
     model: WingModel, supports: SupportSettings = DEFAULT_SUPPORTS
 ) -> ReferenceModel:
     """Assemble the wing, pair its contact interfaces and build its supports."""
-    dofmap = build_dof_map(model.mesh)
-    k, m = assemble(model.mesh, dofmap)
-    couplings = wing_couplings(model, supports.slave_side)
-    return ReferenceModel(model, dofmap, k, m, couplings,
-                          wing_supports(model, dofmap, couplings, supports))
+    layout = contact_layout(model, supports)
+    return with_matrices(layout, *assemble(model.mesh, layout.dofmap))
 
 
 def reference_static(

@@ -11,7 +11,7 @@ import time
 from ..fem.assembly import assemble
 from ..fem.dofs import build_dof_map
 from ..geometry.model import WingModel
-from .reference import ReferenceModel
+from .reference import ContactLayout, ReferenceModel, with_matrices
 from .wing import DEFAULT_SUPPORTS, SupportSettings, wing_couplings, wing_supports
 
 
@@ -35,5 +35,5 @@ def build_reference_model_timed(
     t2 = time.perf_counter()
     sup = wing_supports(model, dofmap, couplings, supports)
     t3 = time.perf_counter()
-    ref = ReferenceModel(model, dofmap, k, m, couplings, sup)
+    ref = with_matrices(ContactLayout(model, dofmap, couplings, sup), k, m)
     return ref, {"assembly": t1 - t0, "pairing": t2 - t1, "supports": t3 - t2}

@@ -52,7 +52,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..contact.mortar import MortarCoupling
-from ..contact.reference import ReferenceModel
+from ..contact.reference import ContactLayout
 from ..contact.wing import (
     DEFAULT_SUPPORTS,
     INTERFACES,
@@ -370,13 +370,13 @@ class WingFitness:
         return self.fast.fitness(params, self.u_exact_o, self.measure)
 
 
-def prepare_wing_fitness(ref: ReferenceModel, u_exact: np.ndarray,
+def prepare_wing_fitness(ref: ContactLayout, u_exact: np.ndarray,
                          settings: IdentificationSettings | None = None) -> WingFitness:
     """One-time set-up of the fast fitness on the reference's mesh, supports and load.
 
     Parameters
     ----------
-    ref : ReferenceModel
+    ref : ContactLayout
     u_exact : ndarray, shape (n_dofs,)
         Reference static solution (``reference_static(ref).u``) [m, rad].
     settings : IdentificationSettings, optional
@@ -404,7 +404,7 @@ def prepare_wing_fitness(ref: ReferenceModel, u_exact: np.ndarray,
 
 
 def identify_wing(
-    ref: ReferenceModel,
+    ref: ContactLayout,
     u_exact: np.ndarray,
     settings: IdentificationSettings | None = None,
     callback: Callable[[int, float, RodParameters], None] | None = None,
@@ -415,8 +415,9 @@ def identify_wing(
 
     Parameters
     ----------
-    ref : ReferenceModel
-        The contact reference (normally at e = 1000 mm).
+    ref : ContactLayout
+        The contact reference (normally at e = 1000 mm): a full reference model or only its
+        layout (:func:`telewing.contact.reference.contact_layout`); the matrices are not used.
     u_exact : ndarray, shape (n_dofs,)
         Its static solution under ``settings.pressure_pa`` on the lower skin [m, rad].
     settings : IdentificationSettings, optional
@@ -434,7 +435,11 @@ def identify_wing(
     settings = IdentificationSettings() if settings is None else settings
     fit = prepare_wing_fitness(ref, u_exact, settings) if fitness is None else fitness
     t0 = time.perf_counter()
-    result = identify(fit, settings.bounds, settings.pso, callback)
+    try:
+        result = identify(fit, settings.bounds, settings.pso, callback)
+    finally:
+        if fitness is None:  # prepared here: release its sparse factor (GBs at paper size) now
+            fit.fast.close()
     swarm_s = time.perf_counter() - t0
     n_eval = result.swarm.n_evaluations
     timings = {"setup_s": fit.setup_s, "swarm_s": swarm_s,
@@ -484,7 +489,7 @@ class Correlation:
 
 
 def correlate(
-    ref: ReferenceModel,
+    ref: ContactLayout,
     u_exact: np.ndarray,
     ref_modes: ModalSolution,
     eq: EquivalentModel,
@@ -498,7 +503,7 @@ def correlate(
 
     Parameters
     ----------
-    ref : ReferenceModel
+    ref : ContactLayout
     u_exact : ndarray, shape (n_dofs,)
         Reference static solution under ``pressure_pa`` [m, rad].
     ref_modes : ModalSolution

@@ -21,7 +21,12 @@ import numpy as np
 
 from ..aero.panels import WingPlanform
 from ..config import Config
-from ..contact.reference import build_reference_model, reference_modes, reference_static
+from ..contact.reference import (
+    build_reference_model,
+    contact_layout,
+    reference_modes,
+    reference_static,
+)
 from ..equivalence.identify import ParameterBounds
 from ..equivalence.pso import PSOSettings
 from ..equivalence.rods import RodParameters
@@ -226,7 +231,7 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Con
     """
     model = wing.at_extension(reference.extension_m)
     supports = config.supports.support_settings()
-    ref = build_reference_model(model, supports)
+    ref = contact_layout(model, supports)  # K and M are not needed here (2 GB at paper size)
     t0 = time.perf_counter()
     ic = config.identification
     if ic.method == "given":  # no swarm: the correlation below evaluates F at these

@@ -62,8 +62,11 @@ SINGULAR_PIVOT_RATIO = 1.0e-12
 LARGE_CAPACITANCE = 4000
 #: Capacitance orders from which its products run in parallel threads.
 THREADED_FROM = 500
-#: Memory of one block of rows of ``U A^-1`` while the capacitance is formed [bytes].
-ROW_BLOCK_BYTES = 256 * 2**20
+#: Memory of one block of rows of ``U A^-1`` while the capacitance is formed [bytes]. Measured
+#: at n_J = 21,024 with 15,000 rods on half of J: 256 MiB blocks took 17.6 s and 1.40 GiB of
+#: temporaries beside the 1.68 GiB capacitance, 32 MiB blocks 13.9 s and 0.50 GiB (16 MiB:
+#: 15.8 s); 3,000 rods: 5.1 s against 4.2 s.
+ROW_BLOCK_BYTES = 32 * 2**20
 
 
 def blas_limit(threads: int | None):

@@ -42,7 +42,7 @@ def main() -> None:
     n_s = sum(c.slave_nodes.size for c in ref.couplings.values())
     print(f"assembly of K and M: {ref.dofmap.n_dofs} DOFs, {t_build['assembly']:.1f} s")
     print(f"pairing (mortar, 2 interfaces): {n_s} slave nodes, {t_build['pairing']:.1f} s")
-    print(f"supports: {t_build['supports']:.1f} s   peak RSS so far {_peak_rss_gb():.2f} GB",
+    print(f"supports: {t_build['supports']:.1f} s   peak RSS so far {_peak_rss_gb():.2f} GiB",
           flush=True)
 
     t1 = time.perf_counter()
@@ -60,7 +60,7 @@ def main() -> None:
                        zip(ref.couplings, sol.interfaces, strict=True))
     print(f"static total: {t_static:.1f} s, {len(sol.history)} iterations, "
           f"converged {sol.converged}; closed fraction: {closed}   peak RSS "
-          f"{_peak_rss_gb():.2f} GB", flush=True)
+          f"{_peak_rss_gb():.2f} GiB", flush=True)
 
     t2 = time.perf_counter()
     modes = reference_modes(ref, args.modes)
@@ -70,7 +70,7 @@ def main() -> None:
     print("  frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in modes.frequencies_hz))
     print(f"static + modes: {t_static + t_modes:.1f} s (target < 360 s); with mesh, assembly "
           f"and pairing {time.perf_counter() - t0:.1f} s")
-    print(f"peak memory (max RSS): {_peak_rss_gb():.2f} GB (target < 16 GB)")
+    print(f"peak memory (max RSS): {_peak_rss_gb():.2f} GiB (target < 16 GB)")
 
 
 if __name__ == "__main__":

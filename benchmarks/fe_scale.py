@@ -134,7 +134,7 @@ def main() -> None:
     print(f"{args.modes} modes (factorization included, {sol.backend}): {t_modes:.1f} s; "
           f"f1..f5 = {np.round(sol.frequencies_hz[:5], 2)} Hz", flush=True)
     peak_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-    print(f"peak memory (max RSS): {peak_gb:.1f} GB")
+    print(f"peak memory (max RSS): {peak_gb:.1f} GiB")
 
 
 if __name__ == "__main__":

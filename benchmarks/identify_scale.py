@@ -58,7 +58,7 @@ def main() -> None:
     fast = fit.fast
     print(f"fast path (update {fast.update}, condensation {fast.condensation}, output "
           f"{fast.output}): {fast.n_interface_dofs} interface DOFs, {fast.output_dofs.size} "
-          f"focus DOFs, set-up {fit.setup_s:.1f} s, peak RSS {_peak_rss_gb():.2f} GB", flush=True)
+          f"focus DOFs, set-up {fit.setup_s:.1f} s, peak RSS {_peak_rss_gb():.2f} GiB", flush=True)
 
     rng = np.random.default_rng(0)
     b = settings.bounds
@@ -71,7 +71,7 @@ def main() -> None:
     per_eval = (time.perf_counter() - t) / args.batch
     print(f"per evaluation: {1e3 * per_eval:.2f} ms (batch of {args.batch} random sets, "
           f"{int(np.isnan(f).sum())} singular; rods per set median {np.median(n_rods):.0f}, "
-          f"max {n_rods.max()}), peak RSS {_peak_rss_gb():.2f} GB", flush=True)
+          f"max {n_rods.max()}), peak RSS {_peak_rss_gb():.2f} GiB", flush=True)
     if args.no_swarm:
         return
     t_swarm = time.perf_counter()
@@ -87,7 +87,7 @@ def main() -> None:
           f"({1e3 * res.timings_s['per_evaluation_s']:.2f} ms per evaluation); "
           f"E = {1e-6 * p.youngs_modulus_pa:.6g} MPa, h = {1e3 * p.gap_m:.4g} mm, "
           f"alpha = {p.length_coefficient:.4g}, F = {res.fitness:.9f}")
-    print(f"total {time.perf_counter() - t_all:.1f} s, peak RSS {_peak_rss_gb():.2f} GB")
+    print(f"total {time.perf_counter() - t_all:.1f} s, peak RSS {_peak_rss_gb():.2f} GiB")
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ def main() -> None:
     print(f"preset {args.preset}: {mesh.n_nodes} nodes, {n_el} elements")
     print(f"gmsh meshing: {wing.meshing_seconds:.1f} s; total build: {total:.1f} s")
     peak_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
-    print(f"peak memory (max RSS): {peak_gb:.2f} GB")
+    print(f"peak memory (max RSS): {peak_gb:.2f} GiB")
 
 
 if __name__ == "__main__":

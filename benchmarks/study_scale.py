@@ -4,7 +4,8 @@ Runs the stages of :mod:`telewing.study` one after the other in this process (th
 :func:`telewing.study.run_study` with ``--workers``), in a run folder (default a temporary one),
 and prints for every stage its wall time and the process's peak resident memory after it
 (``ru_maxrss``; worker processes are reported as ``children``). Issue 7's target at ``paper``:
-under 60 minutes and under 16 GB on the 2-core machine.
+under 60 minutes and under 16 GB (read as 16 GiB, the RAM of a "16 GB" laptop) on the 2-core
+machine.
 
 Run:  python benchmarks/study_scale.py [--preset paper] [--workers 1] [--out DIR] [--config FILE]
 
@@ -26,7 +27,7 @@ from telewing.study import run_study, write_outputs
 
 
 def _peak_gb(who=resource.RUSAGE_SELF) -> float:
-    return resource.getrusage(who).ru_maxrss / 1024**2  # kB on Linux
+    return resource.getrusage(who).ru_maxrss / 1024**2  # kB on Linux -> GiB
 
 
 def main(argv=None) -> int:
@@ -46,7 +47,7 @@ def main(argv=None) -> int:
         now = time.perf_counter()
         if message.split(":")[0] in ("mesh", "reference", "identification") and \
                 ("done" in message or "reused" in message) or message.startswith("state"):
-            print(f"{now - t0:8.1f} s  (+{now - last[0]:7.1f} s)  peak {_peak_gb():6.2f} GB  "
+            print(f"{now - t0:8.1f} s  (+{now - last[0]:7.1f} s)  peak {_peak_gb():6.2f} GiB  "
                   f"{message}", flush=True)
             last[0] = now
 
@@ -60,9 +61,10 @@ def main(argv=None) -> int:
     for name, seconds in result.wall_s.items():
         print(f"  {name:16s} {seconds:9.1f} s")
     print(f"  {'outputs':16s} {t_end - t_sweep:9.1f} s")
+    workers = (f", {_peak_gb(resource.RUSAGE_CHILDREN):.2f} GiB (largest worker)"
+               if args.workers > 1 else "")  # inline: children are only forked helpers
     print(f"total {t_end - t0:.1f} s ({(t_end - t0) / 60:.1f} min); peak memory "
-          f"{_peak_gb():.2f} GB (this process), {_peak_gb(resource.RUSAGE_CHILDREN):.2f} GB "
-          f"(largest worker); run folder {out}")
+          f"{_peak_gb():.2f} GiB (this process){workers}; run folder {out}")
     return 0
 
 

@@ -12,6 +12,41 @@ from .elements import block_matrices
 from .mesh import ELEMENT_KINDS, ElementBlock, Mesh
 
 
+class _Triplets:
+    """Preallocated COO triplets filled block by block.
+
+    Why not lists and ``np.concatenate``: at a million DOFs the triplets are ~10^8 entries, and
+    holding the element matrices, their per-block triplets and the concatenated copies at once
+    took about 10 GB beside the CSR result (measured at the paper preset); filling one buffer
+    keeps only the buffer and the conversion.
+    """
+
+    def __init__(self, n_dofs: int, n_entries: int, dtype) -> None:
+        self.idx_type = np.int32 if n_dofs < 2**31 - 1 else np.int64
+        self.n_dofs = n_dofs
+        self.rows = np.empty(n_entries, dtype=self.idx_type)
+        self.cols = np.empty(n_entries, dtype=self.idx_type)
+        self.vals = np.empty(n_entries, dtype=dtype)
+        self.filled = 0
+
+    def add(self, edofs: np.ndarray, mat: np.ndarray) -> None:
+        n_e, n = edofs.shape
+        part = slice(self.filled, self.filled + n_e * n * n)
+        e = edofs.astype(self.idx_type, copy=False)
+        self.rows[part].reshape(n_e, n, n)[...] = e[:, :, None]
+        self.cols[part].reshape(n_e, n, n)[...] = e[:, None, :]
+        self.vals[part] = mat.reshape(-1)
+        self.filled = part.stop
+
+    def tocsr(self) -> sp.csr_matrix:
+        n = self.n_dofs
+        a = sp.coo_matrix((self.vals, (self.rows, self.cols)), shape=(n, n))
+        self.rows = self.cols = self.vals = None  # the CSR conversion copies them
+        a = a.tocsr()
+        a.sum_duplicates()
+        return a
+
+
 def scatter(
     n_dofs: int, element_dofs: list[np.ndarray], element_matrices: list[np.ndarray]
 ) -> sp.csr_matrix:
@@ -29,22 +64,16 @@ def scatter(
     -------
     scipy.sparse.csr_matrix, shape (n_dofs, n_dofs), duplicates summed, indices sorted.
     """
-    idx_type = np.int32 if n_dofs < 2**31 - 1 else np.int64
-    rows, cols, vals = [], [], []
-    for edofs, mat in zip(element_dofs, element_matrices, strict=True):
-        n = edofs.shape[1]
-        e = edofs.astype(idx_type, copy=False)
-        rows.append(np.repeat(e, n, axis=1).ravel())
-        cols.append(np.tile(e, (1, n)).ravel())
-        vals.append(mat.reshape(mat.shape[0], -1).ravel())
-    if not rows:
+    if len(element_dofs) != len(element_matrices):
+        raise ValueError(f"scatter: {len(element_dofs)} DOF arrays for "
+                         f"{len(element_matrices)} matrix arrays")
+    if not element_dofs:
         return sp.csr_matrix((n_dofs, n_dofs))
-    a = sp.coo_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-        shape=(n_dofs, n_dofs),
-    ).tocsr()
-    a.sum_duplicates()
-    return a
+    dtype = np.result_type(*[m.dtype for m in element_matrices])
+    trip = _Triplets(n_dofs, sum(m.size for m in element_matrices), dtype)
+    for edofs, mat in zip(element_dofs, element_matrices, strict=True):
+        trip.add(edofs, mat)
+    return trip.tocsr()
 
 
 def block_slice(block: ElementBlock, start: int, stop: int) -> ElementBlock:
@@ -82,19 +111,23 @@ def assemble(
     K and M share one sparsity pattern, so they are scattered in one pass as the complex matrix
     K + iM (one COO-to-CSR conversion instead of two, the dominant cost at a million DOFs).
     """
-    edofs, mats = [], []
+    n_entries = sum(b.n_elements * (ELEMENT_KINDS[b.kind][0] * ELEMENT_KINDS[b.kind][1]) ** 2
+                    for b in mesh.blocks)
+    trip = _Triplets(dofmap.n_dofs, n_entries, np.complex128)
     for block in mesh.blocks:
+        dpn = ELEMENT_KINDS[block.kind][1]
         for start in range(0, block.n_elements, chunk_size):
             part = block_slice(block, start, start + chunk_size)
             k_e, m_e = block_matrices(part, mesh.nodes_m)
-            edofs.append(dofmap.element_dofs(part.connectivity, ELEMENT_KINDS[block.kind][1]))
             km = np.empty(k_e.shape, dtype=np.complex128)
             km.real = k_e
             km.imag = m_e
             del k_e, m_e
-            mats.append(km)
-    a = scatter(dofmap.n_dofs, edofs, mats)
-    del mats
+            trip.add(dofmap.element_dofs(part.connectivity, dpn), km)
+            del km
+    if trip.filled != n_entries:
+        raise RuntimeError(f"assembly: {trip.filled} matrix entries for {n_entries} expected")
+    a = trip.tocsr()
     k = sp.csr_matrix((a.data.real.copy(), a.indices, a.indptr), shape=a.shape)
     m = sp.csr_matrix((a.data.imag.copy(), a.indices.copy(), a.indptr.copy()), shape=a.shape)
     return k, m

@@ -24,7 +24,7 @@ class ContactLayout:
     the contact reference but its matrices.
 
     The identification's fast path and the correlation need only this; building it skips the
-    assembly of K and M (about 2 GB at the paper preset).
+    assembly of K and M (1.2 GiB at the paper preset).
 
     Attributes
     ----------

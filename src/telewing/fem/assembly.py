@@ -29,13 +29,19 @@ class _Triplets:
         self.vals = np.empty(n_entries, dtype=dtype)
         self.filled = 0
 
-    def add(self, edofs: np.ndarray, mat: np.ndarray) -> None:
+    def add(self, edofs: np.ndarray, mat: np.ndarray, imag: np.ndarray | None = None) -> None:
+        """Append elements: DOFs (n_e, n), matrices (n_e, n, n) and, for a complex buffer, an
+        optional imaginary part of the same shape (written in place, no complex temporary)."""
         n_e, n = edofs.shape
         part = slice(self.filled, self.filled + n_e * n * n)
         e = edofs.astype(self.idx_type, copy=False)
         self.rows[part].reshape(n_e, n, n)[...] = e[:, :, None]
         self.cols[part].reshape(n_e, n, n)[...] = e[:, None, :]
-        self.vals[part] = mat.reshape(-1)
+        if imag is None:
+            self.vals[part] = mat.reshape(-1)
+        else:
+            self.vals[part].real = mat.reshape(-1)
+            self.vals[part].imag = imag.reshape(-1)
         self.filled = part.stop
 
     def tocsr(self) -> sp.csr_matrix:
@@ -119,12 +125,8 @@ def assemble(
         for start in range(0, block.n_elements, chunk_size):
             part = block_slice(block, start, start + chunk_size)
             k_e, m_e = block_matrices(part, mesh.nodes_m)
-            km = np.empty(k_e.shape, dtype=np.complex128)
-            km.real = k_e
-            km.imag = m_e
+            trip.add(dofmap.element_dofs(part.connectivity, dpn), k_e, imag=m_e)
             del k_e, m_e
-            trip.add(dofmap.element_dofs(part.connectivity, dpn), km)
-            del km
     if trip.filled != n_entries:
         raise RuntimeError(f"assembly: {trip.filled} matrix entries for {n_entries} expected")
     a = trip.tocsr()

@@ -164,8 +164,10 @@ class SupportConfig:
     SupportSettings`)."""
 
     chordwise_limiter: str = study_setting(
-        "relative", "-", "Chordwise limiter: X of the wing side equals X of the middle part at "
-        "every contact point (relative) or X fixed on both sides (absolute).",
+        "relative_guide", "-", "Chordwise limiter: X of the wing side equals X of the middle "
+        "part at every contact point, plus u_X = 0 on the wing's mid-plane nodes inside the "
+        "fuselage (relative_guide); the tie alone (relative); or X fixed on the contact faces "
+        "of both sides (absolute, locks torsion).",
         choices=CHORDWISE_LIMITERS)
     spanwise_lock: str = study_setting(
         "mean", "-", "Spanwise lock: mean Y displacement of the actuator parts' inner end faces "
@@ -189,9 +191,11 @@ class ReferenceConfig:
         1.0, "Pa", "Uniform pressure on the lower skin, pushing up, of the static cases.",
         0.0, 1.0e6, low_open=True, file_unit="Pa")
     modal_base_state: str = study_setting(
-        "touching", "-", "Base state of the reference modes: every contact point of the overlap "
-        "closed (touching) or the contact state of the static solution (loaded).",
-        choices=("touching", "loaded"))
+        "loaded", "-", "Base state of the reference modes: the contact state of the static "
+        "solution (loaded: its closed points tied along the normal, open points free, as a "
+        "linear perturbation step after the static step) or every contact point of the "
+        "overlap closed (touching).",
+        choices=("loaded", "touching"))
 
     def __post_init__(self) -> None:
         _validate_fields(self)

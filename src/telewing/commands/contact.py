@@ -31,7 +31,7 @@ from ..io.vtu import write_vtu
 from ._common import fail, make_out_dir
 
 PROG = "telewing contact"
-BASE_STATES = ("touching", "loaded")
+BASE_STATES = ("loaded", "touching")
 #: Uniform pressure of the static reference case on the lower skin (SPEC §2) [Pa].
 PRESSURE_PA = 1.0
 
@@ -52,11 +52,11 @@ def register(subparsers) -> None:
                    help="extension length e in mm (default: the smallest, 1000 mm)")
     p.add_argument("--modes", type=int, default=10, metavar="N",
                    help="number of modes (>= 1; default 10)")
-    p.add_argument("--base-state", choices=BASE_STATES, default="touching",
-                   help="linearize the modes about the touching state (every overlap point "
-                        "closed; default) or the loaded static state")
-    p.add_argument("--chordwise-limiter", choices=CHORDWISE_LIMITERS, default="relative",
-                   help="chordwise limiter form (default relative)")
+    p.add_argument("--base-state", choices=BASE_STATES, default="loaded",
+                   help="linearize the modes about the contact state of the static solution "
+                        "(loaded; default) or the touching state (every overlap point closed)")
+    p.add_argument("--chordwise-limiter", choices=CHORDWISE_LIMITERS, default="relative_guide",
+                   help="chordwise limiter form (default relative_guide)")
     p.add_argument("--spanwise-lock", choices=SPANWISE_LOCKS, default="mean",
                    help="spanwise lock form (default mean)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")

@@ -59,6 +59,9 @@ BLOCK_COLUMNS = 128
 AUGMENT_STRIDE = 8
 #: Interfaces with fewer slave nodes are augmented on every row.
 AUGMENT_ALL_BELOW = 200
+#: Relative size of one iterative-refinement correction above which K_0 is taken as singular
+#: (measured on the coarse wing: 1e-8 non-singular, 1.4-2.3 with the augmentation removed).
+SINGULAR_DRIFT = 1e-3
 
 
 def augmented_rows(
@@ -129,6 +132,8 @@ class CondensedContact:
     f_r: np.ndarray
     b: np.ndarray
     timings_s: dict
+    stride: int = AUGMENT_STRIDE
+    note: str = ""
 
     def _multipliers(self, closed: np.ndarray, h: np.ndarray, b: np.ndarray):
         """Rows T = closed or augmented, and ``q_T`` (the dense solve of the docstring)."""
@@ -272,11 +277,47 @@ def condense_contact(
     if np.any(row_norm2 == 0.0):
         raise ValueError("a contact row has no free DOF (its nodes are all constrained)")
     w = kdiag / row_norm2
-    aug = np.concatenate([augmented_rows(c, nodes_m, stride) for c in couplings])
-    k0 = (k_r + g_r.T @ sp.diags(np.where(aug, w, 0.0)) @ g_r).tocsr()
     t1 = time.perf_counter()
     if backend == "auto":
         backend = available_backends()[0]
+    tried = []
+    while True:
+        aug = np.concatenate([augmented_rows(c, nodes_m, stride) for c in couplings])
+        fac, compliance, x0, t_fac, t_comp, drift = _factor_augmented(
+            k_r, g_r, w, aug, f_r, backend, block_columns)
+        tried.append((stride, drift))
+        if drift < SINGULAR_DRIFT or stride <= 1 or nodes_m is None:
+            break
+        fac.close()
+        stride = max(1, stride // 2)  # too sparse to hold every body: augment more rows
+    if not drift < SINGULAR_DRIFT:
+        fac.close()
+        raise ValueError(
+            f"contact: the augmented matrix K_0 is singular even with every contact row "
+            f"augmented (refinement correction {drift:.1e} of the solution): a body of the "
+            f"model is not held by its supports and the contact interfaces")
+    b = g_r @ x0
+    timings = {"reduction": t1 - t0, "factorization": t_fac, "compliance": t_comp}
+    note = f"K_0 augmented on {int(aug.sum())} of {aug.size} contact rows (stride {stride})"
+    if len(tried) > 1:
+        note += " (" + ", ".join(f"stride {s_} left K_0 singular, correction {d:.1e}"
+                                 for s_, d in tried[:-1]) + ")"
+    return CondensedContact(red, g_r, h, w, aug, k_r, fac, compliance, f_r, b, timings,
+                            stride, note)
+
+
+def _factor_augmented(k_r, g_r, w, aug, f_r, backend, block_columns):
+    """Factorize ``K_0`` for the augmented rows ``aug``, form its compliance and test it.
+
+    Returns the factorization, the compliance, the refined solution ``K_0^-1 f_r``, the
+    factorization and compliance times [s] and the singularity measure: the relative size of
+    one refinement correction, ``|K_0^-1 r| / |x|``. A residual test ``|r| / |f|`` is no test
+    here: with a 1 Pa load on steel and shells its round-off floor (1e-8 ... 1e-6) moves with
+    the mesh, the extension and the CPU's MKL code path, while a non-singular K_0 gives a
+    correction of 1e-8 and a singular one (a body that floats, its pivots perturbed) of order 1.
+    """
+    k0 = (k_r + g_r.T @ sp.diags(np.where(aug, w, 0.0)) @ g_r).tocsr()
+    t1 = time.perf_counter()
     if backend == "pardiso":
         # the Schur complement's partial factorization first, so that only one PARDISO
         # factor is in memory at a time
@@ -292,11 +333,9 @@ def condense_contact(
         t3 = time.perf_counter()
         t_fac, t_comp = t2 - t1, t3 - t2
     x0 = fac.solve(f_r)
-    res = np.linalg.norm(k0 @ x0 - f_r) / max(np.linalg.norm(f_r), 1e-300)
-    if not res < 1e-6:
-        fac.close()
-        raise ValueError(f"contact: the augmented matrix K_0 is singular (residual {res:.1e});"
-                         f" augment more rows (stride = {stride} is too sparse)")
-    b = g_r @ x0
-    timings = {"reduction": t1 - t0, "factorization": t_fac, "compliance": t_comp}
-    return CondensedContact(red, g_r, h, w, aug, k_r, fac, compliance, f_r, b, timings)
+    dx = fac.solve(f_r - k0 @ x0)
+    scale = np.linalg.norm(x0)
+    drift = float(np.linalg.norm(dx) / scale) if scale > 0.0 else 0.0
+    if not np.isfinite(drift):
+        drift = np.inf
+    return fac, compliance, x0 + dx, t_fac, t_comp, drift

@@ -134,6 +134,8 @@ class ContactSolution:
         Wall times [s]: ``setup`` (reduction, factorization, compliance; condensed only, also
         split into ``reduction``, ``factorization``, ``compliance``) and ``iterations``, a tuple
         with the time of every active-set iteration.
+    notes : tuple of str
+        What the solver did that a report should say (condensed: the augmentation used).
     """
 
     u: np.ndarray
@@ -143,6 +145,7 @@ class ContactSolution:
     backend: str
     method: str = "refactor"
     timings_s: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 class ContactNotConverged(RuntimeError):
@@ -307,8 +310,9 @@ def solve_contact(
             cond.close()
     timings["iterations"] = tuple(times)
     converged = history[-1][1] == 0
+    notes = () if cond is None else (cond.note,)
     result = ContactSolution(u, tuple(states), tuple(history), converged, used, method,
-                             timings)
+                             timings, notes)
     if not converged and raise_on_failure:
         raise ContactNotConverged(
             f"contact active set did not settle in {max_iterations} iterations "

@@ -6,10 +6,15 @@ reference model and the rod-equivalent model.
   face. The wing side is the mortar slave by default: the middle part's inner end is clamped,
   and a clamped node cannot also be the slave of a contact row.
 - Clamp: the translations of the middle part's inner end face (Y = -2000 mm).
-- Chordwise limiter, ``"relative"`` (default): at every contact point of the overlap the X
-  displacement of the wing side equals that of the middle part, built on the contact pairing
-  (mortar-weighted, like the normal condition). ``"absolute"``: u_X = 0 on the contact nodes of
-  both sides in the overlap.
+- Chordwise limiter, ``"relative_guide"`` (default): the relative tie below plus a chordwise
+  guide inside the fuselage, u_X = 0 on the wing's nodes on its mid-plane (Z = 0) with Y < 0
+  (node set ``midplane_guide``: leading and trailing edge, spar webs at mid-height). The guide
+  stops the wing's yaw on the middle part's chordwise bending (an in-plane mode near 13 Hz with
+  the tie alone) without restraining torsion: points on the plane of the twist axis do not move
+  chordwise when the section twists. ``"relative"``: the tie alone — at every contact point of
+  the overlap the X displacement of the wing side equals that of the middle part, built on the
+  contact pairing (mortar-weighted, like the normal condition). ``"absolute"``: u_X = 0 on the
+  contact nodes of both sides in the overlap (locks torsion). See docs/contact.md.
 - Spanwise lock, ``"mean"`` (default): one RBE3-like row, the mean u_Y of the nodes of the inner
   end faces of the upper and lower actuator parts is zero. ``"every_node"``: u_Y = 0 on each of
   those nodes.
@@ -28,7 +33,7 @@ from ..geometry.model import WingModel
 from .mortar import MortarCoupling, mortar_coupling
 from .solve import directional_constraints
 
-CHORDWISE_LIMITERS = ("relative", "absolute")
+CHORDWISE_LIMITERS = ("relative_guide", "relative", "absolute")
 SPANWISE_LOCKS = ("mean", "every_node")
 SLAVE_SIDES = ("wing", "middle")
 
@@ -45,13 +50,13 @@ class SupportSettings:
 
     Attributes
     ----------
-    chordwise_limiter : {"relative", "absolute"}
+    chordwise_limiter : {"relative_guide", "relative", "absolute"}
     spanwise_lock : {"mean", "every_node"}
     slave_side : {"wing", "middle"}
         Which side of each interface carries the mortar multipliers.
     """
 
-    chordwise_limiter: str = "relative"
+    chordwise_limiter: str = "relative_guide"
     spanwise_lock: str = "mean"
     slave_side: str = "wing"
 
@@ -115,10 +120,16 @@ def wing_supports(
     prescribed = [fix(dofmap, sets["clamp"], (0, 1, 2))]
     constraints: list[LinearConstraints] = []
     x_axis = np.array([1.0, 0.0, 0.0])
-    if settings.chordwise_limiter == "relative":
+    if settings.chordwise_limiter in ("relative", "relative_guide"):
         for c in couplings.values():
             constraints.append(
                 directional_constraints(c, dofmap, np.ones(c.slave_nodes.size, bool), x_axis))
+        if settings.chordwise_limiter == "relative_guide":
+            guide = sets["midplane_guide"]
+            if guide.size == 0:
+                raise ValueError("supports.chordwise_limiter = 'relative_guide': the wing has no "
+                                 "node on its mid-plane (Z = 0) inside the fuselage")
+            prescribed.append(fix(dofmap, guide, [0]))
     else:
         for c in couplings.values():
             touched = np.unique(np.concatenate([c.slave_nodes, c.master_nodes[

@@ -32,6 +32,11 @@ def node_count(length_m: float, size_m: float, minimum: int = 2) -> int:
     return max(minimum, math.ceil(length_m / size_m - 1e-3) + 1)
 
 
+def _odd(count: int) -> int:
+    """``count`` rounded up to an odd number of nodes (an even number of elements)."""
+    return count + 1 - count % 2
+
+
 @dataclass(frozen=True)
 class WingLayout:
     """Stations, rib placement and node counts of the wing mesh.
@@ -55,7 +60,7 @@ class WingLayout:
     span_counts : tuple of int
         Nodes per spanwise bay.
     spar_counts : tuple of int
-        Nodes on the front and rear spar web height.
+        Nodes on the front and rear spar web height (odd: a node at mid-height).
     actuator_counts : tuple of int
         Nodes on the vertical edges of the lower part, the middle slot and the upper part.
     te_count : int
@@ -131,8 +136,10 @@ def build_layout(settings: WingSettings) -> WingLayout:
     rib_cut = is_rib & (ys <= g.actuator_length_m + 1e-9)
     span_counts = tuple(node_count(d, m.span_element_size_m) for d in np.diff(ys))
 
-    spar_counts = (node_count(upper[1, 1] - lower[1, 1], m.shell_element_size_m),
-                   node_count(upper[4, 1] - lower[4, 1], m.shell_element_size_m))
+    # an even number of elements on each spar web puts a node at its mid-height, where the
+    # chordwise guide of the supports acts (docs/geometry.md)
+    spar_counts = tuple(_odd(node_count(upper[k, 1] - lower[k, 1], m.shell_element_size_m))
+                        for k in (1, 4))
     h_up = max(upper[2, 1], upper[3, 1]) - g.middle_part_z_max_m
     h_low = g.middle_part_z_min_m - min(lower[2, 1], lower[3, 1])
     h_mid = g.middle_part_z_max_m - g.middle_part_z_min_m

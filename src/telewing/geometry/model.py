@@ -30,6 +30,8 @@ PART_ORDER = ("upper_skin", "lower_skin", "front_spar", "rear_spar", "ribs", "tr
               "actuator_upper", "actuator_middle", "actuator_lower")
 SOLID_PARTS = ("actuator_upper", "actuator_middle", "actuator_lower")
 _KIND_ORDER = ("quad4_shell", "tri3_shell", "hex8", "wedge6")
+#: Distance from the plane Z = 0 within which a wing node lies on the mid-plane [m].
+MIDPLANE_TOL_M = 1e-6
 
 #: Face sets (outward right-hand normals): the four contact surfaces, the lower skin (pressure
 #: load), the inner end faces of the upper and lower parts (spanwise lock), the clamp face.
@@ -97,6 +99,9 @@ class WingMesh:
         outside = np.flatnonzero(nodes[: self.n_wing_nodes, 1] >= -1e-9)
         sets["outside_fuselage"] = outside
         sets["outside_fuselage_upper_skin"] = np.intersect1d(outside, sets["upper_skin"])
+        wing = nodes[: self.n_wing_nodes]
+        sets["midplane_guide"] = np.flatnonzero(
+            (np.abs(wing[:, 2]) <= MIDPLANE_TOL_M) & (wing[:, 1] < -1e-9))
         mesh = Mesh(nodes, self.mesh.blocks, sets)
         return WingModel(self.settings, e, mesh, self.n_wing_nodes, self.face_sets)
 
@@ -113,7 +118,9 @@ class WingModel:
     mesh : Mesh
         Global coordinates [m]; node sets of :class:`WingMesh` plus ``outside_fuselage`` (wing
         nodes with Y >= 0) and ``outside_fuselage_upper_skin`` (its upper-skin nodes: one node
-        per (x, y) point, as the infinite-plate spline needs).
+        per (x, y) point, as the infinite-plate spline needs) and ``midplane_guide`` (wing
+        nodes on the mid-plane Z = 0 inside the fuselage, Y < 0: leading and trailing edge,
+        spar webs at mid-height, rib nodes on Z = 0; the chordwise guide of the supports).
     n_wing_nodes : int
     face_sets : mapping of str to FaceSet
     """

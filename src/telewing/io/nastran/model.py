@@ -110,9 +110,12 @@ def equivalent_structure(eq) -> StructuralModel:
     keys = list(eq.couplings)
     pnames = ["clamp: translations of the middle part's inner end face"]
     cnames = []
-    if s.chordwise_limiter == "relative":
-        cnames += [f"chordwise limiter (relative), {k} interface: wing-side u_X = middle "
-                   f"part's u_X at every contact point" for k in keys]
+    if s.chordwise_limiter in ("relative", "relative_guide"):
+        cnames += [f"chordwise limiter ({s.chordwise_limiter}), {k} interface: wing-side u_X = "
+                   f"middle part's u_X at every contact point" for k in keys]
+        if s.chordwise_limiter == "relative_guide":
+            pnames.append("chordwise guide: u_X = 0 on the wing's mid-plane nodes inside the "
+                          "fuselage")
     else:
         pnames += [f"chordwise limiter (absolute), {k} interface: u_X = 0" for k in keys]
     if s.spanwise_lock == "mean":

@@ -1,0 +1,1 @@
+"""Mode post-processing: classes by kinetic energy (docs/modal.md)."""

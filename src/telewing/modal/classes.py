@@ -32,6 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..fem.dofs import DofMap
+from ..fem.mesh import Mesh
 
 #: Classes of :func:`classify_modes`; the first two are the out-of-plane wing modes.
 MODE_CLASSES = ("bending", "torsion", "in-plane", "actuator-local", "panel")
@@ -171,3 +172,29 @@ def _section_shares(phi, m, dofmap, nodes_m, nodes, normal_axis, span_axis):
     total = np.where(total > 0.0, total, 1.0)
     p = (mass[:, None] * pitch**2).sum(axis=0) / total
     return p, p + (mass[:, None] * heave**2).sum(axis=0) / total
+
+
+#: Node sets of the telescopic wing whose shells carry the torsion fit, and the part that stays
+#: in the fuselage.
+WING_SHELL_SETS = ("upper_skin", "lower_skin", "front_spar", "rear_spar", "ribs")
+LOCAL_SET = "middle"
+
+
+def wing_mode_classes(mesh: Mesh, dofmap: DofMap, m: sp.spmatrix,
+                      phi: np.ndarray) -> ModeClasses:
+    """Mode classes of the telescopic wing's reference or rod-equivalent model.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The wing at one extension, global coordinates [m], with the node sets of
+        :data:`WING_SHELL_SETS` and :data:`LOCAL_SET` (the middle actuator part).
+    dofmap : DofMap
+    m : sparse matrix, shape (n_dofs, n_dofs)
+        Mass matrix [kg] (the rods are massless: the reference's and the rod model's agree).
+    phi : ndarray, shape (n_dofs, n_modes)
+        Mass-normalised modes.
+    """
+    sets = mesh.node_sets
+    shell = np.unique(np.concatenate([sets[p] for p in WING_SHELL_SETS if p in sets]))
+    return classify_modes(phi, m, dofmap, mesh.nodes_m, shell, sets[LOCAL_SET])

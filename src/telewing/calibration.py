@@ -25,6 +25,7 @@ import numpy as np
 from .config import FlutterConfig
 from .contact.reference import build_reference_model, reference_modes, reference_static
 from .contact.wing import DEFAULT_SUPPORTS, SupportSettings
+from .fem.materials import ALUMINIUM, STEEL, TITANIUM
 from .flutter.wing import wing_modal_basis
 from .geometry.settings import GeometrySettings, preset
 from .geometry.wing_mesh import build_wing_mesh
@@ -237,7 +238,13 @@ PARAMETERS = (
                          "skins of a 1 m chord metal wing: 1-4 mm"),
     CalibrationParameter("spar_thickness_mm", 1.5, 6.0, "spar webs: 1.5-6 mm"),
     CalibrationParameter("rib_thickness_mm", 1.0, 3.0, "ribs: 1-3 mm"),
+    CalibrationParameter("actuator_material", 0.0, 3.0 - 1e-9,
+                         "the actuator's metal, a choice: [0, 1) aluminium, [1, 2) titanium, "
+                         "[2, 3) steel (nearly the same E / rho: it sets the actuator's mass "
+                         "and stiffness together)"),
 )
+#: The metals of the ``actuator_material`` choice, in its order.
+ACTUATOR_MATERIALS = (ALUMINIUM, TITANIUM, STEEL)
 
 
 def geometry_from_parameters(values: Mapping[str, float],
@@ -253,10 +260,14 @@ def geometry_from_parameters(values: Mapping[str, float],
     base = base or GeometrySettings()
     known = {p.name for p in PARAMETERS}
     out: dict[str, float] = {}
+    out_material = None
     for name, v in values.items():
         if name not in known:
             raise ValueError(f"unknown calibration parameter {name!r}; allowed: "
                              f"{', '.join(sorted(known))}")
+        if name == "actuator_material":
+            out_material = ACTUATOR_MATERIALS[min(max(int(v), 0), len(ACTUATOR_MATERIALS) - 1)]
+            continue
         if name == "middle_half_height_mm":
             out["middle_part_z_min_m"] = -1e-3 * v
             out["middle_part_z_max_m"] = 1e-3 * v
@@ -264,7 +275,10 @@ def geometry_from_parameters(values: Mapping[str, float],
             out[name[:-3] + "_m"] = 1e-3 * v
         else:
             out[name] = v
-    return with_values(base, out)
+    geometry = with_values(base, out)
+    if out_material is not None:
+        geometry = dataclasses.replace(geometry, actuator_material=out_material)
+    return geometry
 
 
 def parameters_of(geometry: GeometrySettings) -> dict[str, float]:
@@ -277,4 +291,7 @@ def parameters_of(geometry: GeometrySettings) -> dict[str, float]:
             "rear_spar_x_over_c": g.rear_spar_x_over_c,
             "skin_thickness_mm": 1e3 * g.skin_thickness_m,
             "spar_thickness_mm": 1e3 * g.spar_thickness_m,
-            "rib_thickness_mm": 1e3 * g.rib_thickness_m}
+            "rib_thickness_mm": 1e3 * g.rib_thickness_m,
+            "actuator_material": float(next(
+                (k for k, mat in enumerate(ACTUATOR_MATERIALS) if mat == g.actuator_material),
+                len(ACTUATOR_MATERIALS) - 1))}

@@ -19,7 +19,7 @@ def wing_mesh():
     return build_wing_mesh(preset("coarse"))
 
 
-@pytest.mark.parametrize("extension_m", [1.0, 2.0])
+@pytest.mark.parametrize("extension_m", [1.0, 1.25, 1.5, 1.75, 2.0])
 def test_static_reference_converges_and_satisfies_signorini(wing_mesh, extension_m):
     ref = build_reference_model(wing_mesh.at_extension(extension_m))
     # only the overlap takes part: contact area = overlap length x actuator width
@@ -29,6 +29,8 @@ def test_static_reference_converges_and_satisfies_signorini(wing_mesh, extension
         assert c.area_m2 == pytest.approx(overlap * width, rel=1e-9)
     sol = reference_static(ref)
     assert sol.converged and sol.history[-1][1] == 0
+    # the solution says what the augmentation of the condensed solve did
+    assert sol.notes and "contact rows (stride" in sol.notes[0]
     scale = np.abs(sol.u).max()
     for st in sol.interfaces:
         assert 0.0 < st.closed.mean() < 1.0

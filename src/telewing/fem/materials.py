@@ -72,3 +72,5 @@ class IsotropicMaterial:
 
 STEEL = IsotropicMaterial(206e9, 0.3, 7850.0, "steel")
 ALUMINIUM = IsotropicMaterial(71e9, 0.33, 2800.0, "aluminium")
+#: Ti-6Al-4V (annealed): E = 114 GPa, nu = 0.34, rho = 4430 kg/m^3.
+TITANIUM = IsotropicMaterial(114e9, 0.34, 4430.0, "titanium")

@@ -43,9 +43,9 @@ from telewing.geometry.settings import GeometrySettings  # noqa: E402
 
 
 def _evaluate(args):
-    values, preset = args
+    values, preset, with_flutter = (*args, True)[:3]
     try:
-        ev = evaluate_wing(geometry_from_parameters(values), preset)
+        ev = evaluate_wing(geometry_from_parameters(values), preset, with_flutter=with_flutter)
     except ValueError as exc:  # a combination that is no wing
         return values, None, str(exc)
     return values, ev, ""
@@ -59,7 +59,8 @@ def _line(values, ev, error: str) -> str:
     cls = ",".join(ev.classes.classes[i][0] for i in ev.classes.out_of_plane[:4])
     return (f"[{v}] f = {f} Hz ({cls}) flutter {ev.flutter_speed_mps:.0f} m/s "
             f"{ev.flutter_frequency_hz:.1f} Hz modes {ev.coupled_out_of_plane} "
-            f"score {calibration_error(ev):.4f} ({ev.seconds:.1f} s)")
+            f"score {calibration_error(ev):.4f} frequencies only "
+            f"{calibration_error(ev, flutter_weight=0.0):.4f} ({ev.seconds:.1f} s)")
 
 
 def _base(path: str | None) -> dict[str, float]:
@@ -110,15 +111,15 @@ def search(args) -> None:
 
     with ProcessPoolExecutor(args.workers) as pool:
         def objective(x: np.ndarray) -> np.ndarray:
-            runs = [({p.name: float(xi[k]) for k, p in enumerate(PARAMETERS)}, args.preset)
-                    for xi in x]
+            runs = [({p.name: float(xi[k]) for k, p in enumerate(PARAMETERS)}, args.preset,
+                     args.flutter_weight > 0.0) for xi in x]
             out = np.full(x.shape[0], -np.inf)
             for i, (values, ev, err) in enumerate(pool.map(_evaluate, runs)):
                 count[0] += 1
                 print(f"{count[0]:4d}/{total} {_line(values, ev, err)}", flush=True)
                 if ev is None:
                     continue
-                score = calibration_error(ev)
+                score = calibration_error(ev, flutter_weight=args.flutter_weight)
                 out[i] = -score
                 if score < best["score"]:
                     best.update(score=score, values=values, evaluation=_record(ev))
@@ -129,7 +130,7 @@ def search(args) -> None:
                           callback=lambda it, f, x: print(
                               f"iteration {it}: best score {-f:.4f} "
                               f"({time.perf_counter() - t0:.0f} s)", flush=True))
-    record = {"preset": args.preset, "seed": args.seed, "particles": args.particles,
+    record = {"preset": args.preset, "seed": args.seed, "flutter_weight": args.flutter_weight, "particles": args.particles,
               "iterations": args.iterations, "score": best["score"],
               "values": best.get("values"), "evaluation": best.get("evaluation"),
               "history_best_score": [-float(v) for v in result.history_best],
@@ -173,6 +174,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="calibration.json")
+    ap.add_argument("--flutter-weight", type=float, default=1.0,
+                    help="weight of the flutter point in the score; 0 fits the frequencies "
+                         "only and skips the flutter solve")
     args = ap.parse_args()
     {"sensitivity": sensitivity, "search": search, "check": check}[args.task](args)
 

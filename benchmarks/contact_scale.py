@@ -4,10 +4,13 @@ Meshes the telescopic wing at the ``paper`` preset (about 1.04 M DOFs), places i
 e = 1000 mm (the largest overlap), assembles it, pairs the two contact interfaces (dual
 mortar), solves the static reference case with the condensed active set (one factorization,
 iterations in the space of the contact rows: :mod:`telewing.contact.condensed`) and the 20
-lowest modes about the touching state. Prints the time of every stage and of every active-set
-iteration, and the peak memory. Target (issue 4): static + modes under 6 minutes, under 16 GB.
+lowest modes about the loaded state (the static solution's contact state; ``--base-state
+touching`` for every overlap point closed), with the class of every mode (docs/modal.md).
+Prints the time of every stage and of every active-set iteration, what the augmentation of the
+condensed solve did, and the peak memory. Target: static + modes under 6 minutes, under 16 GB.
 
 Run:  python benchmarks/contact_scale.py [--preset paper] [--extension 1000] [--modes 20]
+                                         [--base-state loaded|touching]
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import time
 from telewing.contact.reference import reference_modes, reference_static
 from telewing.contact.staged import build_reference_model_timed
 from telewing.geometry import build_wing_mesh, preset
+from telewing.modal.classes import wing_mode_classes
 
 
 def _peak_rss_gb() -> float:
@@ -30,6 +34,7 @@ def main() -> None:
     parser.add_argument("--preset", default="paper")
     parser.add_argument("--extension", type=float, default=1000.0, metavar="MM")
     parser.add_argument("--modes", type=int, default=20)
+    parser.add_argument("--base-state", choices=("loaded", "touching"), default="loaded")
     args = parser.parse_args()
 
     t0 = time.perf_counter()
@@ -61,13 +66,17 @@ def main() -> None:
     print(f"static total: {t_static:.1f} s, {len(sol.history)} iterations, "
           f"converged {sol.converged}; closed fraction: {closed}   peak RSS "
           f"{_peak_rss_gb():.2f} GiB", flush=True)
+    for note in sol.notes:
+        print(f"  {note}")
 
     t2 = time.perf_counter()
-    modes = reference_modes(ref, args.modes)
+    modes = reference_modes(ref, args.modes, sol if args.base_state == "loaded" else None)
     t_modes = time.perf_counter() - t2
-    print(f"{args.modes} modes (touching state, {modes.backend}): {t_modes:.1f} s, converged "
-          f"{modes.converged}")
-    print("  frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in modes.frequencies_hz))
+    print(f"{args.modes} modes ({args.base_state} state, {modes.backend}): {t_modes:.1f} s, "
+          f"converged {modes.converged}")
+    classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, modes.phi).classes
+    print("  frequencies [Hz]: " + ", ".join(f"{f:.3f} {c}" for f, c in
+                                             zip(modes.frequencies_hz, classes, strict=True)))
     print(f"static + modes: {t_static + t_modes:.1f} s (target < 360 s); with mesh, assembly "
           f"and pairing {time.perf_counter() - t0:.1f} s")
     print(f"peak memory (max RSS): {_peak_rss_gb():.2f} GiB (target < 16 GB)")

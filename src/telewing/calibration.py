@@ -113,6 +113,7 @@ def evaluate_wing(
     flutter: FlutterConfig | None = None,
     targets: CalibrationTargets = TARGETS,
     extension_m: float | None = None,
+    with_flutter: bool = True,
 ) -> WingEvaluation:
     """Modes, mode classes and reference flutter point of the contact reference model.
 
@@ -132,6 +133,8 @@ def evaluate_wing(
         The flight condition of the flutter point.
     extension_m : float, optional
         Extension [m] (default ``targets.extension_m``).
+    with_flutter : bool
+        Compute the flutter point (else its figures are NaN and no modes couple).
     """
     t0 = time.perf_counter()
     flutter = flutter or FlutterConfig()
@@ -143,22 +146,26 @@ def evaluate_wing(
                             static if base_state == "loaded" else None)
     classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, modes.phi)
     oop = classes.out_of_plane
-    basis = wing_modal_basis(model, ref.dofmap, modes, flutter.n_modes,
-                             flutter.structural_damping_g, flutter.spline_max_points)
-    point = flutter_point(basis, exposed_planform(model.settings.geometry, e),
-                          targets.altitude_m, targets.aoa_rad, flutter, e)
-    pts = point.points
-    coupled = point.coupled_modes
+    nan = float("nan")
+    speed = mach = frequency = nan
+    coupled: tuple[int, ...] = ()
+    if with_flutter:
+        basis = wing_modal_basis(model, ref.dofmap, modes, flutter.n_modes,
+                                 flutter.structural_damping_g, flutter.spline_max_points)
+        point = flutter_point(basis, exposed_planform(model.settings.geometry, e),
+                              targets.altitude_m, targets.aoa_rad, flutter, e)
+        pts = point.points
+        coupled = point.coupled_modes
+        if pts.has_flutter:
+            speed, mach = float(pts.flutter_speed_mps), float(pts.flutter_mach)
+            frequency = float(pts.flutter_frequency_hz)
     rank = {int(m) + 1: k + 1 for k, m in enumerate(oop)}
     closed = tuple(float(s.closed.mean()) for s in static.interfaces)
     mass = _total_mass_kg(ref)
     return WingEvaluation(
         frequencies_hz=modes.frequencies_hz, classes=classes,
         out_of_plane_hz=modes.frequencies_hz[oop],
-        flutter_speed_mps=float(pts.flutter_speed_mps) if pts.has_flutter else float("nan"),
-        flutter_mach=float(pts.flutter_mach) if pts.has_flutter else float("nan"),
-        flutter_frequency_hz=float(pts.flutter_frequency_hz) if pts.has_flutter
-        else float("nan"),
+        flutter_speed_mps=speed, flutter_mach=mach, flutter_frequency_hz=frequency,
         coupled_modes=tuple(coupled),
         coupled_out_of_plane=tuple(rank.get(m, 0) for m in coupled),
         mass_kg=mass, closed_fraction=closed, seconds=time.perf_counter() - t0)

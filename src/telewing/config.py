@@ -269,8 +269,10 @@ class ModesConfig:
 
     n_modes: int = study_setting(12, "-", "Modes computed per model (at least the flutter "
                                  "modes).", 1, 200)
-    n_correlation_modes: int = study_setting(4, "-", "Leading reference modes paired one to "
-                                             "one with the equivalent model's modes.", 1, 200)
+    n_correlation_modes: int = study_setting(
+        4, "-", "Leading out-of-plane wing modes (bending, torsion; docs/modal.md) of the "
+        "reference paired one to one with the equivalent model's leading out-of-plane wing "
+        "modes, found among the n_modes computed.", 1, 200)
 
     def __post_init__(self) -> None:
         _validate_fields(self)

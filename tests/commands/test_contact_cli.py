@@ -1,4 +1,5 @@
-"""``telewing contact`` on the coarse wing: files, summary, progress; bad input exits 2."""
+"""``telewing contact`` on the coarse wing: files, summary, progress, mode classes; bad input
+exits 2."""
 
 import argparse
 import csv
@@ -9,6 +10,14 @@ import numpy as np
 import pytest
 
 from telewing.commands import contact as contact_command
+from telewing.io.contact_files import FREQUENCY_COLUMNS
+from telewing.modal.classes import MODE_CLASSES
+
+#: The first three modes of the coarse wing's reference at e = 1000 mm about the loaded base
+#: state (the default since the modal base state and the chordwise limiter changed to loaded
+#: and relative_guide), and their classes; computed with this command.
+LOADED_HZ = (5.833, 47.082, 56.050)
+LOADED_CLASSES = ("bending", "bending", "torsion")
 
 
 def _run(argv):
@@ -27,8 +36,11 @@ def test_contact_command_writes_fields_summary_and_tables(tmp_path, capsys):
         assert f"[{stage}/5]" in text
     assert "iteration  1:" in text
     record = json.loads((out / "contact_summary.json").read_text())
-    assert record["base_state"] == "touching" and record["extension_mm"] == 1000.0
-    assert record["supports"] == {"chordwise_limiter": "relative", "spanwise_lock": "mean",
+    # the defaults: loaded base state, relative_guide chordwise limiter
+    assert record["base_state"] == "loaded" and record["extension_mm"] == 1000.0
+    assert record["modes"]["base_state"] == "loaded"
+    assert "static solution" in record["modes"]["base_state_definition"]
+    assert record["supports"] == {"chordwise_limiter": "relative_guide", "spanwise_lock": "mean",
                                   "slave_side": "wing"}
     static = record["static"]
     assert static["converged"] and static["iterations"] == len(static["history"]) >= 2
@@ -39,12 +51,36 @@ def test_contact_command_writes_fields_summary_and_tables(tmp_path, capsys):
         assert 0.0 < row["closed_fraction"] < 1.0 and row["max_pressure_pa"] > 0.0
     freqs = record["modes"]["frequencies_hz"]
     assert len(freqs) == 3 and 0.0 < freqs[0] < freqs[1] < freqs[2]
+    np.testing.assert_allclose(freqs, LOADED_HZ, rtol=0, atol=5e-4)
     for key in ("mesh", "assembly", "pairing", "static", "modes"):
         assert record["timings_s"][key] >= 0.0
+    # every mode's class and kinetic-energy fractions, on the console, in the JSON and the CSV
+    classes = record["mode_classes"]
+    assert [c["mode"] for c in classes] == [1, 2, 3]
+    assert tuple(c["class"] for c in classes) == LOADED_CLASSES
+    np.testing.assert_allclose([c["frequency_hz"] for c in classes], freqs, rtol=1e-12)
+    for c in classes:
+        total = c["normal_fraction"] + c["inplane_fraction"] + c["rotation_fraction"]
+        assert total == pytest.approx(1.0, abs=1e-9)
+        assert c["normal_fraction"] > 0.9 and c["section_fraction"] > 0.9
+        assert c["local_fraction"] < 0.5
+    assert classes[2]["torsion_fraction"] > 0.5 * classes[2]["section_fraction"]
+    assert classes[0]["torsion_fraction"] < 0.5 * classes[0]["section_fraction"]
+    for f, c in zip(freqs, LOADED_CLASSES, strict=True):
+        assert f"{f:.3f} Hz {c}" in text
+    assert "modes (loaded base state" in text
 
     with open(out / "contact_frequencies.csv") as fh:
-        rows = list(csv.DictReader(fh))
+        reader = csv.DictReader(fh)
+        assert tuple(reader.fieldnames) == FREQUENCY_COLUMNS
+        rows = list(reader)
     np.testing.assert_allclose([float(r["frequency_hz"]) for r in rows], freqs, rtol=1e-9)
+    assert [r["class"] for r in rows] == list(LOADED_CLASSES)
+    assert {r["base_state"] for r in rows} == {"loaded"}
+    for r, c in zip(rows, classes, strict=True):
+        for key in ("normal_fraction", "inplane_fraction", "local_fraction",
+                    "torsion_fraction", "section_fraction"):
+            assert float(r[key]) == pytest.approx(c[key], rel=1e-9, abs=1e-12)
     with open(out / "contact_interfaces.csv") as fh:
         assert [r["interface"] for r in csv.DictReader(fh)] == ["upper", "lower"]
 
@@ -65,15 +101,19 @@ def test_contact_command_writes_fields_summary_and_tables(tmp_path, capsys):
         "contact_frequencies.csv", "contact_interfaces.csv"])
 
 
-def test_loaded_base_state_and_other_support_forms(tmp_path, capsys):
-    out = tmp_path / "loaded"
-    assert _run(["--extension", "2000", "--modes", "2", "--base-state", "loaded",
+def test_touching_base_state_and_other_support_forms(tmp_path, capsys):
+    out = tmp_path / "touching"
+    assert _run(["--extension", "2000", "--modes", "2", "--base-state", "touching",
                  "--spanwise-lock", "every_node", "--out", str(out)]) == 0
     record = json.loads((out / "contact_summary.json").read_text())
-    assert record["base_state"] == "loaded" and record["extension_mm"] == 2000.0
+    assert record["base_state"] == "touching" and record["extension_mm"] == 2000.0
+    assert record["modes"]["base_state"] == "touching"
     assert record["supports"]["spanwise_lock"] == "every_node"
     assert record["static"]["converged"] and len(record["modes"]["frequencies_hz"]) == 2
-    assert "loaded base state" in capsys.readouterr().out
+    assert [c["class"] in MODE_CLASSES for c in record["mode_classes"]] == [True, True]
+    assert "touching base state" in capsys.readouterr().out
+    with open(out / "contact_frequencies.csv") as fh:
+        assert {r["base_state"] for r in csv.DictReader(fh)} == {"touching"}
 
 
 @pytest.mark.parametrize("argv, message", [

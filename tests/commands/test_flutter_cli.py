@@ -86,9 +86,8 @@ def test_missing_modal_file(tmp_path, capsys):
 
 
 def test_preset_wing_flutter_runs_end_to_end(tmp_path, capsys):
-    """--preset: the default wing's contact reference modes through the flutter chain."""
-    import json
-
+    """--preset: the default wing's contact reference modes (loaded base state by default)
+    through the flutter chain."""
     from telewing.cli import main
 
     code = main(["flutter", "--preset", "coarse", "--extension", "1500", "--altitude", "20",
@@ -96,9 +95,32 @@ def test_preset_wing_flutter_runs_end_to_end(tmp_path, capsys):
                  "--no-plots"])
     assert code == 0
     out = capsys.readouterr().out
-    assert "contact reference model (touching state)" in out
-    record = json.loads((tmp_path / "flutter.json").read_text())
-    assert "preset coarse, e = 1500 mm" in json.dumps(record)
+    assert ("contact reference model (loaded base state: contact state of the static 1 Pa "
+            "solution)") in out
+    assert "Hz bending" in out  # the frequencies are printed with their classes
+    record = json.dumps(json.loads((tmp_path / "flutter.json").read_text()))
+    assert "preset coarse, e = 1500 mm, contact reference (loaded base state" in record
+
+
+def test_preset_touching_base_state_gives_stiffer_modes(tmp_path, capsys):
+    """--base-state touching: every overlap point closed, a stiffer first mode than the loaded
+    state (at e = 1000 mm 7.198 against 5.833 Hz, measured with telewing contact)."""
+    from telewing.cli import main
+
+    freqs = {}
+    for state in ("touching", "loaded"):
+        out = tmp_path / state
+        assert main(["flutter", "--preset", "coarse", "--base-state", state, "--altitude",
+                     "20", "--mach", "4", "6", "3", "--n-modes", "2", "--out", str(out),
+                     "--no-plots", "--no-refine"]) == 0
+        text = capsys.readouterr().out
+        assert f"({state} base state:" in text
+        record = json.loads((out / "flutter.json").read_text())
+        assert f"contact reference ({state} base state" in json.dumps(record)
+        line = next(t for t in text.splitlines() if "frequencies" in t)
+        freqs[state] = float(line.split("frequencies ")[1].split(" Hz")[0])
+    assert freqs["touching"] == pytest.approx(7.198, abs=0.006)
+    assert freqs["loaded"] == pytest.approx(5.833, abs=0.006)
 
 
 def test_preset_extension_out_of_range_is_a_clear_error(tmp_path, capsys):

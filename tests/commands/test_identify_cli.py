@@ -33,6 +33,10 @@ def test_identify_command_writes_all_outputs(tmp_path, capsys):
     assert code == 0
     text = capsys.readouterr().out
     assert "iteration 3/3: best F" in text and "correlation:" in text
+    # the reference modes about the loaded base state (default), with their classes: the
+    # coarse wing's 5.833 / 47.082 / 56.050 Hz at e = 1000 mm (telewing contact)
+    assert "reference modes (loaded base state: contact state of the static 1 Pa" in text
+    assert "5.833 Hz bending, 47.082 Hz bending, 56.050 Hz torsion" in text
     for name in FILES:
         assert (out / name).stat().st_size > 0, name
     assert not list(out.glob(".*.tmp"))  # atomic writes leave no temporaries
@@ -47,7 +51,30 @@ def test_identify_command_writes_all_outputs(tmp_path, capsys):
     corr = json.loads((out / "correlation.json").read_text())
     assert np.array(corr["mac"]).shape == (3, 3) and len(corr["pairs"]) == 3
     assert corr["static_error_normalisation"] == "focus_max"
-    assert len(_rows(out / "frequencies.csv")) == 3
+    assert corr["modal_base_state"] == "loaded"
+    assert "reference linearised about the loaded state" in corr["modal_base_state_definition"]
+    # the first 3 out-of-plane wing modes of each model are compared: the reference's are its
+    # modes 1-3 (bending, bending, torsion)
+    assert corr["mode_selection"] == "out-of-plane"
+    assert corr["reference_modes"] == [1, 2, 3]
+    assert corr["reference_classes"] == ["bending", "bending", "torsion"]
+    assert corr["equivalent_modes"] == sorted(corr["equivalent_modes"])
+    assert set(corr["equivalent_classes"]) <= {"bending", "torsion"}
+    assert sorted(p["reference_mode"] for p in corr["pairs"]) == [1, 2, 3]
+    assert sorted(p["equivalent_mode"] for p in corr["pairs"]) == corr["equivalent_modes"]
+    for p in corr["pairs"]:
+        k = corr["equivalent_modes"].index(p["equivalent_mode"])
+        assert p["equivalent_class"] == corr["equivalent_classes"][k]
+        assert p["equivalent_hz"] == corr["equivalent_hz"][k]
+        assert p["mac"] == corr["mac"][p["reference_mode"] - 1][k]
+    freq_rows = _rows(out / "frequencies.csv")
+    assert len(freq_rows) == 3
+    assert [int(r["reference_mode"]) for r in freq_rows] == [1, 2, 3]
+    assert [r["reference_class"] for r in freq_rows] == corr["reference_classes"]
+    assert [int(r["equivalent_mode"]) for r in freq_rows] == \
+        [p["equivalent_mode"] for p in corr["pairs"]]
+    mac_rows = _rows(out / "mac.csv")
+    assert list(mac_rows[0])[1:] == [f"equivalent_{m}" for m in corr["equivalent_modes"]]
     assert len(_rows(out / "sensitivity_h_alpha.csv")) == 6
     assert len(_rows(out / "sensitivity_modulus.csv")) == 4
 
@@ -57,6 +84,7 @@ def test_identify_command_writes_all_outputs(tmp_path, capsys):
     (["--iterations", "-1"], "--iterations must be >= 1"),
     (["--grid", "1", "5", "5"], "--grid counts must be >= 2"),
     (["--rod-area", "0"], "--rod-area must be > 0"),
+    (["--n-modes", "5", "--modes-computed", "4"], "--modes-computed must be >= --n-modes = 5"),
 ])
 def test_bad_input_exits_with_code_2(tmp_path, capsys, argv, message):
     assert run_cli([*argv, "--out", str(tmp_path / "x")]) == 2

@@ -36,6 +36,18 @@ PARAMS = np.array([
 ])
 
 
+def _backward_error(eq, u: np.ndarray) -> float:
+    """Normwise backward error of ``u`` in the reduced system of the rod model ``eq`` (1 Pa)."""
+    import scipy.sparse.linalg as spla
+
+    red = eq.reduction()
+    f = eq.lower_skin_pressure(1.0)
+    r = red.t.T @ (eq.k @ u - f)
+    k_r = red.reduce_matrix(eq.k)
+    return float(np.abs(r).sum() / (spla.norm(k_r, 1) * np.abs(u).sum()
+                                    + np.abs(red.t.T @ f).sum()))
+
+
 @pytest.fixture(scope="module")
 def wing_mesh():
     return build_wing_mesh(preset("coarse"))
@@ -113,10 +125,16 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
     u_big = big.displacements(PARAMS)
     out = focus_dofs(ref.dofmap, ref.model.mesh.node_sets["focus"])
     for p, uw, us, ub in zip(PARAMS, u_wood, u_schur, u_big, strict=True):
-        u = equivalent_static(build_equivalent_model(ref.model, RodParameters.from_array(p)))
-        assert np.linalg.norm(uw - u) <= 1e-8 * np.linalg.norm(u)
-        assert np.linalg.norm(us - u) <= 1e-8 * np.linalg.norm(u)
-        assert np.linalg.norm(ub - u) <= 1e-8 * np.linalg.norm(u)
+        eq = build_equivalent_model(ref.model, RodParameters.from_array(p))
+        # each path solves the assembled rod model's system: its normwise backward error
+        # there is at round-off (measured 8e-18, the assembled solve's own 6e-18). The forward
+        # difference between two such solutions is the conditioning times round-off (measured
+        # 1e-9 ... 1.3e-8 with the mid-plane guide; it moved with the MKL code path), so it is
+        # not what this test asserts.
+        for u_path in (uw, us, ub):
+            assert _backward_error(eq, u_path) <= 1e-14
+        u = equivalent_static(eq)
+        assert np.linalg.norm(uw - u) <= 1e-6 * np.linalg.norm(u)  # same solution
     np.testing.assert_allclose(big.output_displacements(PARAMS), u_big[:, out], rtol=0,
                                atol=1e-12 * np.abs(u_big[:, out]).max())
     np.testing.assert_allclose(fast.output_displacements(PARAMS), u_wood[:, out], rtol=0,
@@ -191,27 +209,102 @@ def test_the_cosine_cannot_tell_the_open_interface_from_the_touching_one(referen
     a, b = u_contact[out], u_touching[out]
     cosine = a @ b / (np.linalg.norm(a) * np.linalg.norm(b))
     assert cosine > 0.99997  # measured 0.999982
-    assert np.linalg.norm(a) / np.linalg.norm(b) == pytest.approx(1.501, abs=0.01)
+    # measured 1.491 with the relative_guide chordwise limiter (the default; 1.501 with the
+    # relative tie alone)
+    assert np.linalg.norm(a) / np.linalg.norm(b) == pytest.approx(1.491, abs=0.01)
 
 
 def test_default_identification_and_the_bounds_that_hold(reference, fitness):
-    """`telewing identify`'s default run (50 x 50, seed 0) on the coarse wing. Issue 5's bounds,
-    and which of them hold (docs/equivalence.md gives the evidence):
-    - fitness >= 0.99: holds (0.9999998);
-    - paired MAC >= 0.99: holds for modes 1 and 2, the wing's bending modes, whose shapes the
-      interface barely changes; modes 3 and 4 mix (MAC 0.68 / 0.79) because the inclined rods
-      carry the spanwise sliding that frictionless contact lets free;
-    - frequencies within 2 %: holds for mode 2 only (chordwise bending, carried by the chordwise
-      limiter that both models share, -2.2 %: the bound kept at 2.5 %); mode 1 is 26 % low,
-      because the identification matches the 1 Pa state, which is 1.5 times as flexible as the
-      touching state the modes are taken about, and most wing nodes carry no rod."""
+    """`telewing identify`'s default run (50 x 50, seed 0) on the coarse wing, with the defaults
+    of the relative_guide chordwise limiter and the loaded modal base state: reference modes
+    about the contact state of the 1 Pa solution, the first 4 out-of-plane wing modes of each
+    model correlated (here modes 1-4 of both: 5.833 / 47.082 / 56.050 / 104.213 Hz bending,
+    bending, torsion, bending against 5.366 / 46.959 / 51.378 / 108.493 Hz, measured).
+    Issue 5's bounds, and which of them hold (recomputed for these defaults; docs/equivalence.md
+    gives the evidence of the earlier touching-state run):
+    - fitness >= 0.99: holds (0.99999998; E = 184,834 MPa, h = 1 mm, alpha = 6.42);
+    - paired MAC >= 0.99: holds for modes 1 and 4, bending modes (MAC 0.99999 / 0.996); modes
+      2 and 3 mix (MAC 0.81 / 0.88): the second bending and the first torsion, which the
+      inclined rods couple where frictionless contact lets the parts slide;
+    - frequencies within 2 %: holds for mode 2 only (-0.26 %); mode 1 is 8.0 % low, mode 3
+      8.3 % low, mode 4 4.1 % high (with the touching state, mode 1 was 25 % low: the 1 Pa
+      state the rods are fitted to is 1.5 times as flexible as the touching state)."""
+    from telewing.modal.classes import wing_mode_classes
+
     ref, u = reference
     res = identify_wing(ref, u, IdentificationSettings(), fitness=fitness)
     assert res.fitness >= 0.99
     eq = build_equivalent_model(ref.model, res.parameters)
-    corr = correlate(ref, u, reference_modes(ref, 4), eq, 4)
+    ref_modes = reference_modes(ref, 12, reference_static(ref))
+    eq_modes = equivalent_modes(eq, 12)
+    corr = correlate(ref, u, ref_modes, eq, 4, eq_modes=eq_modes,
+                     ref_classes=wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m,
+                                                   ref_modes.phi),
+                     eq_classes=wing_mode_classes(ref.model.mesh, eq.dofmap, eq.m,
+                                                  eq_modes.phi))
+    assert corr.reference_classes == ("bending", "bending", "torsion", "bending")
     err = corr.modal.relative_error
     mac = corr.modal.pairing.paired_mac
-    assert mac[0] >= 0.99 and mac[1] >= 0.99
-    assert abs(err[1]) < 0.025
-    assert -0.30 < err[0] < -0.15  # softer: fitted to the open, 1.5 times as flexible state
+    assert mac[0] >= 0.99 and mac[3] >= 0.99
+    assert abs(err[1]) < 0.02
+    assert -0.10 < err[0] < -0.06  # softer: fitted to the open, more flexible 1 Pa state
+
+
+def test_correlation_pairs_the_out_of_plane_wing_modes(reference):
+    """With both models' mode classes the correlation compares the first n out-of-plane wing
+    modes (bending, torsion) of each model, skipping the others, and records which ones. With
+    the published rods (soft: E = 7413 MPa) the equivalent model's modes 2 and 5 (32.9 and
+    94.3 Hz) are actuator-local: the middle part moving on its rods."""
+    from telewing.equivalence.correlation import mac_matrix
+    from telewing.modal.classes import wing_mode_classes
+
+    ref, u = reference
+    n, n_computed = 4, 8
+    static = reference_static(ref)
+    ref_modes = reference_modes(ref, n_computed, static)
+    ref_classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, ref_modes.phi)
+    eq = build_equivalent_model(ref.model, RodParameters.from_array(PARAMS[0]))
+    assert abs(eq.m - ref.m).max() == 0.0  # massless rods: the reference's mass matrix
+    eq_modes = equivalent_modes(eq, n_computed)
+    eq_classes = wing_mode_classes(ref.model.mesh, eq.dofmap, eq.m, eq_modes.phi)
+    assert eq_classes.classes[1] == eq_classes.classes[4] == "actuator-local"
+    oop_eq = eq_classes.out_of_plane
+    assert list(oop_eq[:n]) == [0, 2, 3, 5]
+    assert list(ref_classes.out_of_plane[:n]) == [0, 1, 2, 3]
+
+    corr = correlate(ref, u, ref_modes, eq, n, eq_modes=eq_modes, ref_classes=ref_classes,
+                     eq_classes=eq_classes)
+    assert corr.selection == "out-of-plane"
+    np.testing.assert_array_equal(corr.reference_mode_index, [0, 1, 2, 3])
+    np.testing.assert_array_equal(corr.equivalent_mode_index, [0, 2, 3, 5])
+    assert corr.reference_classes == ("bending", "bending", "torsion", "bending")
+    assert corr.equivalent_classes == tuple(eq_classes.classes[i] for i in (0, 2, 3, 5))
+    np.testing.assert_allclose(corr.equivalent_hz, eq_modes.frequencies_hz[[0, 2, 3, 5]])
+    common = ref.dofmap.dofs(np.arange(ref.dofmap.index.shape[0]), (0, 1, 2))
+    expected = mac_matrix(ref_modes.phi[common][:, :n], eq_modes.phi[common][:, [0, 2, 3, 5]])
+    np.testing.assert_allclose(corr.modal.mac, expected, rtol=1e-12, atol=1e-15)
+    pairs = corr.pairs()
+    assert [p["reference_mode"] for p in pairs] == [1, 2, 3, 4]
+    assert sorted(p["equivalent_mode"] for p in pairs) == [1, 3, 4, 6]
+    for p, i, j in zip(pairs, corr.modal.pairing.reference_modes,
+                       corr.modal.pairing.equivalent_modes, strict=True):
+        assert p["equivalent_class"] == corr.equivalent_classes[j]
+        assert p["equivalent_hz"] == eq_modes.frequencies_hz[corr.equivalent_mode_index[j]]
+        assert p["reference_hz"] == ref_modes.frequencies_hz[i]
+        assert p["mac"] == corr.modal.mac[i, j]
+
+    # without the classes (or with one model's only): the first n modes, as before
+    plain = correlate(ref, u, ref_modes, eq, n, eq_modes=eq_modes, ref_classes=ref_classes)
+    assert plain.selection == "first"
+    np.testing.assert_array_equal(plain.equivalent_mode_index, np.arange(n))
+    assert plain.reference_classes == corr.reference_classes and plain.equivalent_classes == ()
+    np.testing.assert_allclose(plain.modal.mac, mac_matrix(ref_modes.phi[common][:, :n],
+                                                           eq_modes.phi[common][:, :n]))
+    assert [p["equivalent_class"] for p in plain.pairs()] == [None] * n
+
+    with pytest.raises(ValueError, match="out-of-plane wing modes asked, the equivalent model "
+                                         "has 6 among its 8 modes"):
+        correlate(ref, u, ref_modes, eq, 7, eq_modes=eq_modes, ref_classes=ref_classes,
+                  eq_classes=eq_classes)
+    with pytest.raises(ValueError, match="eq_classes given without the eq_modes"):
+        correlate(ref, u, ref_modes, eq, n, ref_classes=ref_classes, eq_classes=eq_classes)

@@ -1,13 +1,20 @@
 """Stage cache: keys follow the settings, files are atomic, damaged files count as missing."""
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import numpy as np
 import pytest
 
 from telewing.config import Config
-from telewing.study.cache import StageStore, dumps, loads, settings_key, write_atomic
+from telewing.study.cache import (
+    StageStore,
+    dumps,
+    is_complete,
+    loads,
+    settings_key,
+    write_atomic,
+)
 from telewing.study.runner import point_key, stage_keys, state_key
 
 
@@ -53,3 +60,35 @@ def test_atomic_write_leaves_the_old_file_on_failure(tmp_path):
         write_atomic(path, object())  # not bytes: fails before replacing
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["f.txt"]
+
+
+@dataclass(frozen=True)
+class Inner:
+    a: int
+    b: int
+
+
+@dataclass(frozen=True)
+class Outer:
+    inner: Inner
+    c: int
+
+
+def test_a_result_pickled_before_a_field_was_added_counts_as_missing(tmp_path):
+    """A pickle restores the instance's fields as stored: a result cached by an older version
+    of its class (e.g. a StateResult from before ``classes``, nested in an identification
+    result) must be recomputed, not returned to fail later."""
+    store = StageStore.create(tmp_path)
+    good = Outer(Inner(1, 2), 3)
+    assert is_complete(good)
+    store.save("stage", "good", good)
+    assert store.load("stage", "good") == good
+    stale = Outer(Inner(1, 2), 3)
+    object.__delattr__(stale.inner, "b")  # as if Inner had no field b when it was pickled
+    assert not is_complete(stale)
+    store.save("stage", "stale", stale)
+    assert store.path("stage", "stale").is_file()
+    assert store.load("stage", "stale") is None
+    assert store.get_or_compute("stage", "stale", lambda: good) == (good, False)
+    assert store.load("stage", "stale") == good
+    assert is_complete({"not": "a dataclass"}) and is_complete(None)

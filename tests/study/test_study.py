@@ -19,6 +19,7 @@ import pytest
 
 from telewing.config import load_config
 from telewing.io.study_files import FLUTTER_COLUMNS, NO_FLUTTER, read_flutter_csv
+from telewing.modal.classes import MODE_CLASSES
 from telewing.study import run_study, write_outputs
 
 SMALL = """
@@ -102,6 +103,12 @@ def test_killed_run_resumes_without_recomputing_finished_points(study):
         == N_POINTS - len(before)
     for stage in ("mesh", "reference", "identification"):
         assert result.reused[stage] is True
+    # the mode classes come back from the cache with the stage results
+    assert len(result.reference.classes.classes) == result.reference.modes.n_modes
+    for s in result.states:
+        assert len(s.classes.classes) == len(s.frequencies_hz)
+    assert result.states[0].classes.classes == \
+        result.identification.reference_state.classes.classes
 
 
 def test_summary_structure_and_files(study):
@@ -119,6 +126,31 @@ def test_summary_structure_and_files(study):
     assert len(ident["history_best_fitness"]) == 6
     corr = summary["correlation"]
     assert len(corr["reference_hz"]) == 4 and len(corr["mac"]) == 4
+    # every mode of the reference (about the loaded state, the default) and of each state with
+    # its class; the correlation compares the first 4 out-of-plane wing modes of each model
+    ref = summary["reference"]
+    assert ref["modal_base_state"] == "loaded"
+    assert "static solution" in ref["modal_base_state_definition"]
+    ref_classes = [m["class"] for m in ref["mode_classes"]]
+    assert len(ref_classes) == 10 and set(ref_classes) <= set(MODE_CLASSES)
+    assert [m["frequency_hz"] for m in ref["mode_classes"]] == ref["frequencies_hz"]
+    assert ref_classes[0] == "bending"
+    state0 = summary["states"][0]
+    eq_classes = [m["class"] for m in state0["mode_classes"]]
+    assert len(eq_classes) == len(state0["frequencies_hz"]) == 10
+    oop_ref = [i + 1 for i, c in enumerate(ref_classes) if c in ("bending", "torsion")][:4]
+    oop_eq = [i + 1 for i, c in enumerate(eq_classes) if c in ("bending", "torsion")][:4]
+    assert corr["mode_selection"] == "out-of-plane"
+    assert corr["reference_modes"] == oop_ref and corr["equivalent_modes"] == oop_eq
+    assert corr["reference_classes"] == [ref_classes[i - 1] for i in oop_ref]
+    assert sorted(corr["paired_reference_modes"]) == oop_ref
+    assert sorted(corr["paired_equivalent_modes"]) == oop_eq
+    for k, (i, j) in enumerate(zip(corr["paired_reference_modes"],
+                                   corr["paired_equivalent_modes"], strict=True)):
+        assert corr["paired_reference_classes"][k] == ref_classes[i - 1]
+        assert corr["paired_equivalent_classes"][k] == eq_classes[j - 1]
+        assert corr["paired_reference_hz"][k] == ref["frequencies_hz"][i - 1]
+        assert corr["paired_equivalent_hz"][k] == state0["frequencies_hz"][j - 1]
     rows = summary["flutter"]
     assert len(rows) == N_POINTS
     for r in rows:
@@ -141,7 +173,15 @@ def test_summary_structure_and_files(study):
     deck = (run / "nastran/equivalent_e2000.bdf").read_text()
     assert "SOL 145" in deck and "FLUTTER" in deck and "CROD" in deck
     report = (run / "report.md").read_text()
-    assert "touching" in report and "| 2000 | 22 | 0 |" in report
+    assert "linearised about the **loaded** state" in report and "| 2000 | 22 | 0 |" in report
+    assert "## Modes and their classes" in report
+    assert f"| 1 | {ref['frequencies_hz'][0]:.3f} {ref_classes[0]} |" in report
+    assert f"reference modes {', '.join(map(str, oop_ref))}" in report
+    i, j = corr["paired_reference_modes"][0], corr["paired_equivalent_modes"][0]
+    assert (f"| {i} / {j} | {corr['paired_reference_classes'][0]} / "
+            f"{corr['paired_equivalent_classes'][0]} | "
+            f"{corr['paired_reference_hz'][0]:.3f} | {corr['paired_equivalent_hz'][0]:.3f} |"
+            ) in report
     assert not list(run.rglob("*.tmp"))
 
 

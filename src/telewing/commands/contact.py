@@ -2,7 +2,9 @@
 
 Meshes the wing (a preset), places it at one extension, solves the static reference case of
 SPEC §2 (1 Pa on the lower skin, frictionless hard contact, exact active set) and the lowest
-modes about the touching or the loaded base state, and writes ``contact_static.vtu``,
+modes about the loaded (default: the contact state of the static solution) or the touching base
+state, classifies every mode by where its kinetic energy goes (:mod:`telewing.modal.classes`:
+bending, torsion, in-plane, actuator-local, panel) and writes ``contact_static.vtu``,
 ``contact_modes.vtu``, ``contact_summary.json``, ``contact_frequencies.csv`` and
 ``contact_interfaces.csv`` (formats in :mod:`telewing.io.contact_files`). Engineering units at
 the boundary (mm, Hz, Pa), SI inside.
@@ -28,6 +30,7 @@ from ..io.contact_files import (
     write_interfaces_csv,
 )
 from ..io.vtu import write_vtu
+from ..modal.classes import wing_mode_classes
 from ._common import fail, make_out_dir
 
 PROG = "telewing contact"
@@ -43,8 +46,9 @@ def register(subparsers) -> None:
         help="contact reference model: static case (1 Pa on the lower skin) and modes",
         description="Solve the wing's contact reference model (frictionless hard contact "
                     "between the non-matching actuator meshes, exact active set) for 1 Pa on "
-                    "the lower skin, and its lowest modes about the touching or the loaded "
-                    "state; write VTU fields, a JSON summary and CSV tables.",
+                    "the lower skin, and its lowest modes about the loaded or the touching "
+                    "state with their classes; write VTU fields, a JSON summary and CSV "
+                    "tables.",
     )
     p.add_argument("--preset", choices=tuple(PRESETS), default="coarse",
                    help="mesh density preset (default: coarse)")
@@ -121,6 +125,8 @@ def run(args) -> int:
         sol, status = exc.solution, 1
     timings["static"] = _done(t, f": {len(sol.history)} iterations, "
                                  f"{'converged' if sol.converged else 'NOT converged'}")
+    for note in sol.notes:
+        print(f"      {note}")
     for key in ("factorization", "compliance"):
         if key in sol.timings_s:
             timings[f"static_{key}"] = sol.timings_s[key]
@@ -130,8 +136,11 @@ def run(args) -> int:
 
     t = _stage(4, f"{args.modes} modes about the {args.base_state} state")
     modes = reference_modes(ref, args.modes, sol if args.base_state == "loaded" else None)
-    freqs = ", ".join(f"{f:.3f}" for f in modes.frequencies_hz[:6])
-    timings["modes"] = _done(t, f": {freqs}{' ...' if modes.n_modes > 6 else ''} Hz")
+    classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, modes.phi)
+    labelled = [f"{f:.3f} Hz {c}" for f, c in zip(modes.frequencies_hz, classes.classes,
+                                                   strict=True)]
+    timings["modes"] = _done(t, f": {', '.join(labelled[:6])}"
+                                f"{' ...' if modes.n_modes > 6 else ''}")
 
     t = _stage(5, f"writing files to {out_dir}")
     stem = out_dir
@@ -140,12 +149,12 @@ def run(args) -> int:
         write_vtu(stem / "contact_static.vtu", mesh,
                   contact_point_fields(mesh.n_nodes, ref.dofmap, ref.couplings, sol)),
         write_vtu(stem / "contact_modes.vtu", mesh, mode_point_fields(ref.dofmap, modes)),
-        write_frequencies_csv(stem / "contact_frequencies.csv", modes),
+        write_frequencies_csv(stem / "contact_frequencies.csv", modes, classes, args.base_state),
         write_interfaces_csv(stem / "contact_interfaces.csv", ref.couplings, sol),
     ]
     timings["writing"] = time.perf_counter() - t
     record = contact_record(
-        ref.dofmap, ref.couplings, sol, modes,
+        ref.dofmap, ref.couplings, sol, modes, classes,
         preset=args.preset, extension_mm=1e3 * e_m, n_nodes=int(mesh.n_nodes),
         n_dofs=int(ref.dofmap.n_dofs), pressure_pa=PRESSURE_PA,
         base_state=args.base_state,
@@ -160,8 +169,8 @@ def run(args) -> int:
         print(f"interface {row['interface']}: {row['n_closed']} of {row['n_slave_nodes']} "
               f"slave nodes closed ({100 * row['closed_fraction']:.1f} %), max pressure "
               f"{row['max_pressure_pa']:.4g} Pa")
-    print(f"modes ({args.base_state} base state, backend {modes.backend}): " + ", ".join(
-        f"{f:.3f}" for f in modes.frequencies_hz) + " Hz")
+    print(f"modes ({args.base_state} base state, backend {modes.backend}): "
+          + ", ".join(labelled))
     for path in written:
         print(f"wrote {path}")
     return status

@@ -1,10 +1,13 @@
 """``telewing flutter``: piston-theory flutter sweep of a modal basis at one altitude.
 
-Reads a modal file (.npz, format in :mod:`telewing.io.flutter_files`), builds the panels of the
-exposed wing, splines the modes, sweeps the speed at a fixed altitude by the PK method (or the
-p-method) and writes ``vg.csv`` (V-g / V-f data), ``flutter.json`` (flutter point, all crossings,
-divergence) and ``vg.png`` / ``vf.png``. Engineering units at the boundary (km, degrees, mm,
-m/s); SI inside.
+Reads a modal file (.npz, format in :mod:`telewing.io.flutter_files`) — or, with ``--preset``,
+computes the modes of the default wing's contact reference model about its loaded base state
+(the contact state of the static 1 Pa solution; ``--base-state touching``: every overlap point
+closed) — builds the panels of the exposed wing, splines the modes, sweeps the speed at a fixed
+altitude by the PK method (or the p-method) and writes ``vg.csv`` (V-g / V-f data),
+``flutter.json`` (flutter point, all crossings, divergence; its source names the base state)
+and ``vg.png`` / ``vf.png``. Engineering units at the boundary (km, degrees, mm, m/s); SI
+inside.
 """
 
 from __future__ import annotations
@@ -29,6 +32,10 @@ from ..io.flutter_files import flutter_record, load_modal_npz, write_flutter_jso
 from ._common import fail, make_out_dir
 
 PROG = "telewing flutter"
+BASE_STATES = ("loaded", "touching")
+#: What each base state of ``--preset``'s modes means (console, flutter.json's source).
+BASE_STATE_TEXT = {"loaded": "contact state of the static 1 Pa solution",
+                   "touching": "every overlap point closed"}
 
 
 def register(subparsers) -> None:
@@ -46,9 +53,13 @@ def register(subparsers) -> None:
                              "span_m, chord_m, x_le_m, airfoil])")
     source.add_argument("--preset", choices=("coarse", "medium", "paper"),
                         help="mesh the default telescopic wing at this preset and use the modes "
-                             "of its contact reference model (touching state)")
+                             "of its contact reference model (about --base-state)")
     p.add_argument("--extension", type=float, default=1000.0, metavar="MM",
                    help="with --preset: extension length in mm, 1000 to 2000 (default 1000)")
+    p.add_argument("--base-state", choices=BASE_STATES, default="loaded",
+                   help="with --preset: linearize the reference modes about the contact state "
+                        "of the static 1 Pa solution (loaded; default) or the touching state "
+                        "(every overlap point closed)")
     p.add_argument("--altitude", required=True, type=float, metavar="KM",
                    help="geometric altitude in km (0 to 86; U.S. Standard Atmosphere 1976)")
     p.add_argument("--aoa", type=float, default=0.0, metavar="DEG",
@@ -117,25 +128,38 @@ def _planform(args, file_planform: WingPlanform | None) -> WingPlanform:
 def _source(args) -> str:
     if args.modes is not None:
         return str(args.modes)
-    return f"preset {args.preset}, e = {args.extension:g} mm, contact reference (touching)"
+    return (f"preset {args.preset}, e = {args.extension:g} mm, contact reference "
+            f"({args.base_state} base state: {BASE_STATE_TEXT[args.base_state]})")
 
 
 def _preset_basis(args):
-    """Modal basis of the default wing (contact reference model, touching state)."""
-    from ..contact.reference import build_reference_model, reference_modes
+    """Modal basis of the default wing (contact reference model about ``args.base_state``)."""
+    from ..contact.reference import build_reference_model, reference_modes, reference_static
+    from ..contact.solve import ContactNotConverged
     from ..flutter.wing import wing_modal_basis, wing_planform
     from ..geometry.settings import preset
     from ..geometry.wing_mesh import build_wing_mesh
+    from ..modal.classes import wing_mode_classes
 
     n_modes = 12 if args.n_modes is None else args.n_modes
     wing = build_wing_mesh(preset(args.preset))
     model = wing.at_extension(1e-3 * args.extension)
     print(f"{PROG}: {args.preset} wing at e = {args.extension:g} mm: {model.mesh.n_nodes} nodes; "
-          f"{n_modes} modes of the contact reference model (touching state)", flush=True)
+          f"{n_modes} modes of the contact reference model ({args.base_state} base state: "
+          f"{BASE_STATE_TEXT[args.base_state]})", flush=True)
     ref = build_reference_model(model)
-    modes = reference_modes(ref, n_modes)
-    print(f"{PROG}: frequencies {np.array2string(modes.frequencies_hz, precision=2)} Hz "
-          f"({modes.backend})", flush=True)
+    static = None
+    if args.base_state == "loaded":
+        try:
+            static = reference_static(ref)
+        except ContactNotConverged as exc:
+            raise ValueError(f"the loaded base state: {exc}; try --base-state touching") \
+                from None
+    modes = reference_modes(ref, n_modes, static)
+    classes = wing_mode_classes(model.mesh, ref.dofmap, ref.m, modes.phi)
+    print(f"{PROG}: frequencies " + ", ".join(
+        f"{f:.2f} Hz {c}" for f, c in zip(modes.frequencies_hz, classes.classes, strict=True))
+        + f" ({modes.backend})", flush=True)
     return wing_modal_basis(model, ref.dofmap, modes), wing_planform(model)
 
 

@@ -1,9 +1,11 @@
 """``telewing identify``: rod-parameter identification and correlation at the reference state.
 
 Meshes the default telescopic wing at a preset, solves the contact reference at e = 1000 mm
-(1 Pa on the lower skin; modes about the touching state), identifies (E, h, alpha) of the
-rod-equivalent model by the particle swarm (SPEC section 5), correlates the two models (SPEC
-section 6) and scans the fitness around the optimum. Writes (file formats in
+(1 Pa on the lower skin; modes about the loaded base state — the contact state of that static
+solution — by default, or the touching state), identifies (E, h, alpha) of the rod-equivalent
+model by the particle swarm (SPEC section 5), correlates the two models (SPEC section 6: the
+first ``--n-modes`` out-of-plane wing modes of each, by their mode classes,
+:mod:`telewing.modal.classes`) and scans the fitness around the optimum. Writes (file formats in
 :mod:`telewing.io.identify_files`): ``parameters.json``, ``convergence.csv``,
 ``frequencies.csv``, ``mac.csv``, ``correlation.json``, ``static_error.csv``,
 ``sensitivity_h_alpha.csv``, ``sensitivity_modulus.csv``, ``identify.vtu`` (both displacement
@@ -23,6 +25,7 @@ from ._common import fail, make_out_dir
 PROG = "telewing identify"
 #: The reference state of the identification [mm] (SPEC section 5).
 REFERENCE_EXTENSION_MM = 1000.0
+BASE_STATES = ("loaded", "touching")
 
 
 def register(subparsers) -> None:
@@ -43,7 +46,15 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="N",
                    help="random seed of the swarm (default 0; the same seed repeats the run)")
     p.add_argument("--n-modes", type=int, default=4, metavar="N",
-                   help="modes correlated (default 4, as SPEC section 6)")
+                   help="out-of-plane wing modes (bending, torsion) correlated (default 4, as "
+                        "SPEC section 6)")
+    p.add_argument("--modes-computed", type=int, default=12, metavar="N",
+                   help="modes computed per model, among which the out-of-plane ones are "
+                        "found (>= --n-modes; default 12)")
+    p.add_argument("--base-state", choices=BASE_STATES, default="loaded",
+                   help="linearize the reference modes about the contact state of the static "
+                        "1 Pa solution (loaded; default) or the touching state (every overlap "
+                        "point closed)")
     p.add_argument("--measure", choices=("cosine", "cosine_magnitude"), default="cosine",
                    help="fitness: SPEC's cosine (default) or cosine times the norm ratio")
     p.add_argument("--wing-side-move", choices=("offset_rods", "surface_nodes"),
@@ -80,6 +91,9 @@ def _settings(args):
         raise ValueError(f"--seed must be >= 0; got {args.seed}")
     if args.n_modes < 1:
         raise ValueError(f"--n-modes must be >= 1; got {args.n_modes}")
+    if args.modes_computed < args.n_modes:
+        raise ValueError(f"--modes-computed must be >= --n-modes = {args.n_modes}; got "
+                         f"{args.modes_computed}")
     if min(args.grid) < 2:
         raise ValueError(f"--grid counts must be >= 2; got {tuple(args.grid)}")
     if not (np.isfinite(args.rod_area) and args.rod_area > 0.0):
@@ -90,6 +104,10 @@ def _settings(args):
                         seed=args.seed),
         area_m2=1e-6 * args.rod_area, wing_side_move=args.wing_side_move,
         measure=args.measure, update=update)
+
+
+def _labelled(frequencies_hz, classes) -> str:
+    return ", ".join(f"{f:.3f} Hz {c}" for f, c in zip(frequencies_hz, classes, strict=True))
 
 
 def _progress(n_iterations: int):
@@ -113,7 +131,8 @@ def _write_outputs(out_dir: Path, args, settings, ref, result, eq, corr, grid, m
     files.write_text(out_dir / "convergence.csv", files.convergence_csv_text(result))
     files.write_text(out_dir / "frequencies.csv", files.frequencies_csv_text(corr))
     files.write_text(out_dir / "mac.csv", files.mac_csv_text(corr))
-    files.write_json(out_dir / "correlation.json", files.correlation_record(corr))
+    files.write_json(out_dir / "correlation.json",
+                     files.correlation_record(corr, args.base_state))
     files.write_text(out_dir / "static_error.csv",
                      files.static_error_csv_text(corr, nodes, ref.dofmap))
     files.write_text(out_dir / "sensitivity_h_alpha.csv",
@@ -151,11 +170,14 @@ def run(args) -> int:
     from ..equivalence.wing import (
         build_equivalent_model,
         correlate,
+        equivalent_modes,
         identify_wing,
         prepare_wing_fitness,
     )
     from ..geometry.settings import preset
     from ..geometry.wing_mesh import build_wing_mesh
+    from ..io.identify_files import BASE_STATES as BASE_STATE_TEXT
+    from ..modal.classes import wing_mode_classes
 
     t0 = time.perf_counter()
     wing = build_wing_mesh(preset(args.preset))
@@ -169,9 +191,11 @@ def run(args) -> int:
     closed = [float(s.closed.mean()) for s in static.interfaces]
     _say(f"contact reference solved: closed fraction upper {closed[0]:.1%}, lower "
          f"{closed[1]:.1%} ({time.perf_counter() - t0:.1f} s)")
-    ref_modes = reference_modes(ref, args.n_modes)
-    _say(f"reference modes (touching state): "
-         f"{np.array2string(ref_modes.frequencies_hz, precision=3)} Hz")
+    ref_modes = reference_modes(ref, args.modes_computed,
+                                static if args.base_state == "loaded" else None)
+    ref_classes = wing_mode_classes(model.mesh, ref.dofmap, ref.m, ref_modes.phi)
+    _say(f"reference modes ({args.base_state} base state: {BASE_STATE_TEXT[args.base_state]}): "
+         f"{_labelled(ref_modes.frequencies_hz, ref_classes.classes)}")
 
     fitness = prepare_wing_fitness(ref, static.u, settings)
     _say(f"fast path ready: {fitness.fast.n_interface_dofs} interface DOFs "
@@ -185,13 +209,25 @@ def run(args) -> int:
 
     eq = build_equivalent_model(model, p, ref.supports.settings, area_m2=settings.area_m2,
                                 wing_side_move=settings.wing_side_move)
-    corr = correlate(ref, static.u, ref_modes, eq, args.n_modes,
-                     pressure_pa=settings.pressure_pa)
+    eq_modes = equivalent_modes(eq, args.modes_computed)
+    eq_classes = wing_mode_classes(model.mesh, eq.dofmap, eq.m, eq_modes.phi)
+    _say(f"equivalent modes: {_labelled(eq_modes.frequencies_hz, eq_classes.classes)}")
+    try:
+        corr = correlate(ref, static.u, ref_modes, eq, args.n_modes,
+                         pressure_pa=settings.pressure_pa, eq_modes=eq_modes,
+                         ref_classes=ref_classes, eq_classes=eq_classes)
+    except ValueError as exc:
+        return _fail(f"{exc} [--modes-computed {args.modes_computed}]")
     s = corr.summary()
     _say(f"correlation: {eq.n_rods} rods, max static error {s['max_static_error_percent']:.3f} % "
          f"({corr.static.normalisation}), frequency errors "
          f"{np.array2string(100 * corr.modal.relative_error, precision=2)} %, paired MAC min "
          f"{s['min_paired_mac']:.4f}, off-pair max {s['max_off_pair_mac']:.4f}")
+    for pair in corr.pairs():
+        _say(f"  reference mode {pair['reference_mode']} ({pair['reference_hz']:.3f} Hz "
+             f"{pair['reference_class']}) ~ equivalent mode {pair['equivalent_mode']} "
+             f"({pair['equivalent_hz']:.3f} Hz {pair['equivalent_class']}): MAC "
+             f"{pair['mac']:.4f}, error {100 * pair['relative_error']:+.2f} %")
 
     b = settings.bounds
     n_h, n_a, n_e = args.grid

@@ -283,19 +283,22 @@ def condense_contact(
     tried = []
     while True:
         aug = np.concatenate([augmented_rows(c, nodes_m, stride) for c in couplings])
-        fac, compliance, x0, t_fac, t_comp, drift = _factor_augmented(
+        fac, compliance, x0, t_fac, t_comp, drift, failure = _factor_augmented(
             k_r, g_r, w, aug, f_r, backend, block_columns)
         tried.append((stride, drift))
         if drift < SINGULAR_DRIFT or stride <= 1 or nodes_m is None:
             break
-        fac.close()
+        if fac is not None:
+            fac.close()
         stride = max(1, stride // 2)  # too sparse to hold every body: augment more rows
     if not drift < SINGULAR_DRIFT:
-        fac.close()
+        if fac is not None:
+            fac.close()
+        how = failure or f"refinement correction {drift:.1e} of the solution"
         raise ValueError(
             f"contact: the augmented matrix K_0 is singular even with every contact row "
-            f"augmented (refinement correction {drift:.1e} of the solution): a body of the "
-            f"model is not held by its supports and the contact interfaces")
+            f"augmented ({how}): a body of the model is not held by its supports and the "
+            f"contact interfaces")
     b = g_r @ x0
     timings = {"reduction": t1 - t0, "factorization": t_fac, "compliance": t_comp}
     note = f"K_0 augmented on {int(aug.sum())} of {aug.size} contact rows (stride {stride})"
@@ -310,13 +313,25 @@ def _factor_augmented(k_r, g_r, w, aug, f_r, backend, block_columns):
     """Factorize ``K_0`` for the augmented rows ``aug``, form its compliance and test it.
 
     Returns the factorization, the compliance, the refined solution ``K_0^-1 f_r``, the
-    factorization and compliance times [s] and the singularity measure: the relative size of
+    factorization and compliance times [s], the singularity measure (infinite, with the
+    solver's message as the last item, when the factorization itself fails): the relative size of
     one refinement correction, ``|K_0^-1 r| / |x|``. A residual test ``|r| / |f|`` is no test
     here: with a 1 Pa load on steel and shells its round-off floor (1e-8 ... 1e-6) moves with
     the mesh, the extension and the CPU's MKL code path, while a non-singular K_0 gives a
     correction of 1e-8 and a singular one (a body that floats, its pivots perturbed) of order 1.
     """
     k0 = (k_r + g_r.T @ sp.diags(np.where(aug, w, 0.0)) @ g_r).tocsr()
+    try:
+        return _factor_and_test(k0, g_r, f_r, backend, block_columns)
+    except MemoryError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - every backend has its own singular-factor error
+        # (PARDISO error -4 "zero pivot", SuperLU "exactly singular", CHOLMOD "not positive
+        # definite"): a factorization that fails is the singular case of the test
+        return None, None, None, 0.0, 0.0, float("inf"), f"{type(exc).__name__}: {exc}"
+
+
+def _factor_and_test(k0, g_r, f_r, backend, block_columns):
     t1 = time.perf_counter()
     if backend == "pardiso":
         # the Schur complement's partial factorization first, so that only one PARDISO
@@ -338,4 +353,4 @@ def _factor_augmented(k_r, g_r, w, aug, f_r, backend, block_columns):
     drift = float(np.linalg.norm(dx) / scale) if scale > 0.0 else 0.0
     if not np.isfinite(drift):
         drift = np.inf
-    return fac, compliance, x0 + dx, t_fac, t_comp, drift
+    return fac, compliance, x0 + dx, t_fac, t_comp, drift, ""

@@ -39,7 +39,10 @@ fast path against the reference static solution (1 Pa on the lower skin, focus =
 segment's nodes); :func:`correlate` compares the equivalent model with the reference: the
 static error map per focus node (:func:`telewing.equivalence.correlation.static_error_map`,
 normalisation ``"focus_max"``: ``|u_eq,i - u_ref,i| / max_k |u_ref,k|``) and the modes (MAC on
-the translations of all nodes, Hungarian pairing, frequency errors).
+the translations of all nodes, Hungarian pairing, frequency errors) — the first n modes of each
+model, or, given both models' mode classes (:mod:`telewing.modal.classes`), the first n
+out-of-plane wing modes (bending, torsion) of each, skipping in-plane, actuator-local and panel
+modes.
 """
 
 from __future__ import annotations
@@ -71,6 +74,7 @@ from ..fem.mesh import Mesh
 from ..fem.modal import ModalSolution, solve_modes
 from ..fem.static import solve_static
 from ..geometry.model import WingModel
+from ..modal.classes import ModeClasses
 from .correlation import (
     NORMALISATIONS,
     ModalCorrelation,
@@ -465,7 +469,17 @@ class Correlation:
     modal : ModalCorrelation
         MAC (n_modes x n_modes), pairing, paired frequencies and relative errors.
     reference_hz, equivalent_hz : ndarray, shape (n_modes,)
-        The first ``n_modes`` frequencies of each model [Hz], ascending.
+        Frequencies of the compared modes of each model [Hz], ascending (the rows and the
+        columns of ``modal.mac``).
+    reference_mode_index, equivalent_mode_index : int ndarray, shape (n_modes,)
+        Which modes were compared: 0-based indices into each model's full mode list, ascending
+        (``modal.pairing`` indexes these subsets). ``arange(n_modes)`` without mode classes;
+        the first ``n_modes`` out-of-plane wing modes with them.
+    reference_classes, equivalent_classes : tuple of str
+        Class of each compared mode (:data:`telewing.modal.classes.MODE_CLASSES`), empty when
+        that model's classes were not given.
+    selection : {"first", "out-of-plane"}
+        How the compared modes were chosen.
     """
 
     focus_nodes: np.ndarray
@@ -476,6 +490,32 @@ class Correlation:
     modal: ModalCorrelation
     reference_hz: np.ndarray
     equivalent_hz: np.ndarray
+    reference_mode_index: np.ndarray
+    equivalent_mode_index: np.ndarray
+    reference_classes: tuple[str, ...] = ()
+    equivalent_classes: tuple[str, ...] = ()
+    selection: str = "first"
+
+    def pairs(self) -> list[dict]:
+        """One record per pair of modes, ascending in the reference mode: ``reference_mode``,
+        ``equivalent_mode`` (numbers from 1 in each model's full mode list), their classes
+        (None when not known), frequencies [Hz], relative frequency error and MAC."""
+        pr, mc = self.modal.pairing, self.modal
+        out = []
+        for k, (i, j) in enumerate(zip(pr.reference_modes, pr.equivalent_modes, strict=True)):
+            out.append({
+                "reference_mode": int(self.reference_mode_index[i]) + 1,
+                "equivalent_mode": int(self.equivalent_mode_index[j]) + 1,
+                "reference_class": self.reference_classes[i] if self.reference_classes
+                else None,
+                "equivalent_class": self.equivalent_classes[j] if self.equivalent_classes
+                else None,
+                "reference_hz": float(mc.reference_hz[k]),
+                "equivalent_hz": float(mc.equivalent_hz[k]),
+                "relative_error": float(mc.relative_error[k]),
+                "mac": float(pr.paired_mac[k]),
+            })
+        return out
 
     def summary(self) -> dict[str, float]:
         """Headline figures (percent where named so)."""
@@ -498,6 +538,8 @@ def correlate(
     pressure_pa: float = 1.0,
     normalisation: str = "focus_max",
     eq_modes: ModalSolution | None = None,
+    ref_classes: ModeClasses | None = None,
+    eq_classes: ModeClasses | None = None,
 ) -> Correlation:
     """Correlate the equivalent model with the reference, statically and modally.
 
@@ -507,22 +549,35 @@ def correlate(
     u_exact : ndarray, shape (n_dofs,)
         Reference static solution under ``pressure_pa`` [m, rad].
     ref_modes : ModalSolution
-        Reference modes (at least ``n_modes``; about the touching state by default, SPEC §3).
+        Reference modes (at least ``n_modes``; the study's are linearised about the loaded
+        state, :func:`telewing.contact.reference.reference_modes`).
     eq : EquivalentModel
         On the same wing model (same node numbering).
     n_modes : int
-        Modes compared (the first ``n_modes`` of each model).
+        Modes compared: the first ``n_modes`` of each model, or, when both ``ref_classes`` and
+        ``eq_classes`` are given, the first ``n_modes`` out-of-plane wing modes (bending,
+        torsion) of each model.
     pressure_pa : float
         Lower-skin pressure of the static case [Pa].
     normalisation : str
         Static error normalisation, one of
         :data:`telewing.equivalence.correlation.NORMALISATIONS` (default ``"focus_max"``).
     eq_modes : ModalSolution, optional
-        Precomputed modes of ``eq``; solved if not given.
+        Precomputed modes of ``eq``; solved if not given (required with ``eq_classes``).
+    ref_classes, eq_classes : ModeClasses, optional
+        Classes of every mode of ``ref_modes`` and of ``eq_modes``
+        (:func:`telewing.modal.classes.wing_mode_classes`); with both, the out-of-plane wing
+        modes are compared (see ``n_modes``). Either alone is only recorded.
 
     Returns
     -------
     Correlation
+
+    Raises
+    ------
+    ValueError
+        If a model has fewer than ``n_modes`` modes (out-of-plane wing modes with classes), or
+        the classes do not match the modes.
     """
     if normalisation not in NORMALISATIONS:
         raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
@@ -537,13 +592,38 @@ def correlate(
     u_ref = np.asarray(u_exact, dtype=float)
     static = static_error_map(u_ref[out], u_eq[out], normalisation)
     fit = float(MEASURES["cosine"](u_ref[out], u_eq[out]))
+    if eq_modes is None and eq_classes is not None:
+        raise ValueError("correlate: eq_classes given without the eq_modes they classify")
     modes = equivalent_modes(eq, n_modes) if eq_modes is None else eq_modes
     if modes.n_modes < n_modes:
         raise ValueError(f"correlate: only {modes.n_modes} equivalent modes converged")
+    for name, c, m in (("ref_classes", ref_classes, ref_modes), ("eq_classes", eq_classes, modes)):
+        if c is not None and len(c.classes) != m.n_modes:
+            raise ValueError(f"correlate: {name} has {len(c.classes)} modes, the modes "
+                             f"{m.n_modes}")
+    if ref_classes is not None and eq_classes is not None:
+        selection = "out-of-plane"
+        i_ref, i_eq = ref_classes.out_of_plane[:n_modes], eq_classes.out_of_plane[:n_modes]
+        for model, idx, total in (("reference", i_ref, ref_modes.n_modes),
+                                  ("equivalent", i_eq, modes.n_modes)):
+            if idx.size < n_modes:
+                raise ValueError(f"correlate: {n_modes} out-of-plane wing modes asked, the "
+                                 f"{model} model has {idx.size} among its {total} modes "
+                                 "(compute more modes)")
+    else:
+        selection = "first"
+        i_ref = i_eq = np.arange(n_modes)
     common = ref.dofmap.dofs(np.arange(ref.dofmap.index.shape[0]), (0, 1, 2))
-    modal = correlate_modes(ref_modes.frequencies_hz[:n_modes], ref_modes.phi[common, :n_modes],
-                            modes.frequencies_hz[:n_modes], modes.phi[common, :n_modes])
+    modal = correlate_modes(ref_modes.frequencies_hz[i_ref], ref_modes.phi[np.ix_(common, i_ref)],
+                            modes.frequencies_hz[i_eq], modes.phi[np.ix_(common, i_eq)])
     return Correlation(focus_nodes=focus, u_reference=u_ref, u_equivalent=u_eq, fitness=fit,
                        static=static, modal=modal,
-                       reference_hz=ref_modes.frequencies_hz[:n_modes].copy(),
-                       equivalent_hz=modes.frequencies_hz[:n_modes].copy())
+                       reference_hz=ref_modes.frequencies_hz[i_ref].copy(),
+                       equivalent_hz=modes.frequencies_hz[i_eq].copy(),
+                       reference_mode_index=np.array(i_ref, dtype=np.int64),
+                       equivalent_mode_index=np.array(i_eq, dtype=np.int64),
+                       reference_classes=() if ref_classes is None else
+                       tuple(ref_classes.classes[i] for i in i_ref),
+                       equivalent_classes=() if eq_classes is None else
+                       tuple(eq_classes.classes[i] for i in i_eq),
+                       selection=selection)

@@ -9,7 +9,9 @@ Written atomically (temporary file in the destination folder, then :func:`os.rep
 - ``contact_modes.vtu``: the mesh with ``mode_01`` ... (n_nodes, 3), translations of the
   mass-normalised mode shapes [m / sqrt(kg)].
 - ``contact_summary.json``: see :func:`contact_record`.
-- ``contact_frequencies.csv``: columns :data:`FREQUENCY_COLUMNS`.
+- ``contact_frequencies.csv``: columns :data:`FREQUENCY_COLUMNS`: mode (from 1), frequency,
+  the base state the modes are linearised about, the mode's class and its kinetic-energy
+  fractions (:mod:`telewing.modal.classes`, docs/modal.md).
 - ``contact_interfaces.csv``: columns :data:`INTERFACE_COLUMNS`.
 """
 
@@ -27,9 +29,18 @@ from ..contact.mortar import MortarCoupling
 from ..contact.solve import ContactSolution
 from ..fem.dofs import DofMap
 from ..fem.modal import ModalSolution
+from ..modal.classes import ModeClasses
 from .flutter_files import write_atomic
 
-FREQUENCY_COLUMNS = ("mode", "frequency_hz")
+FREQUENCY_COLUMNS = ("mode", "frequency_hz", "base_state", "class", "normal_fraction",
+                     "inplane_fraction", "rotation_fraction", "local_fraction",
+                     "torsion_fraction", "section_fraction")
+#: What each modal base state means (JSON summary).
+BASE_STATES = {
+    "loaded": "contact state of the static solution: its closed points tied along the normal, "
+              "its open points free",
+    "touching": "every contact point of the overlap closed",
+}
 INTERFACE_COLUMNS = ("interface", "n_slave_nodes", "n_closed", "closed_fraction",
                      "max_pressure_pa", "max_gap_mm", "contact_area_mm2")
 
@@ -78,15 +89,18 @@ def interface_rows(couplings: Mapping[str, MortarCoupling],
 
 def contact_record(
     dofmap: DofMap, couplings: Mapping[str, MortarCoupling], solution: ContactSolution,
-    modes: ModalSolution, **metadata,
+    modes: ModalSolution, classes: ModeClasses | None = None, **metadata,
 ) -> dict:
     """The JSON summary of a contact run.
 
-    Keys: the ``metadata`` given (preset, extension, supports, base state, timings, ...), then
-    ``static`` (converged, iterations, history of (closed, changed) per iteration, solver
-    backend and method, largest nodal displacement [mm], interfaces) and ``modes``
-    (frequencies [Hz], number of rigid-body modes, converged, solver backend).
+    Keys: the ``metadata`` given (preset, extension, supports, ``base_state``, timings, ...),
+    then ``static`` (converged, iterations, history of (closed, changed) per iteration, solver
+    backend and method, largest nodal displacement [mm], interfaces), ``modes`` (base state
+    and its meaning, frequencies [Hz], number of rigid-body modes, converged, solver backend)
+    and, with ``classes``, ``mode_classes``: one record per mode
+    (:meth:`telewing.modal.classes.ModeClasses.rows`: mode, frequency, class, fractions).
     """
+    base = metadata.get("base_state")
     u_nodes = dofmap.nodal_field(solution.u)[:, :3]
     u_max = float(np.max(np.linalg.norm(u_nodes, axis=1), initial=0.0))
     return {
@@ -98,18 +112,23 @@ def contact_record(
                         for i, (a, b) in enumerate(solution.history)],
             "solver_backend": solution.backend,
             "method": solution.method,
+            "solver_notes": list(solution.notes),
             "max_displacement_mm": 1e3 * u_max,
             "max_pressure_pa": max((r["max_pressure_pa"] for r in
                                     interface_rows(couplings, solution)), default=0.0),
             "interfaces": interface_rows(couplings, solution),
         },
         "modes": {
+            "base_state": base,
+            "base_state_definition": BASE_STATES.get(base),
             "n_modes": modes.n_modes,
             "frequencies_hz": [float(x) for x in modes.frequencies_hz],
             "n_rigid_body_modes": int(modes.n_rigid_body_modes),
             "converged": bool(modes.converged),
             "solver_backend": modes.backend,
         },
+        **({} if classes is None else
+           {"mode_classes": classes.rows(np.asarray(modes.frequencies_hz))}),
     }
 
 
@@ -128,9 +147,11 @@ def write_contact_json(path, record: dict) -> Path:
     return write_atomic(path, json.dumps(record, indent=2) + "\n")
 
 
-def write_frequencies_csv(path, modes: ModalSolution) -> Path:
-    """Write ``mode, frequency_hz`` (modes numbered from 1)."""
-    rows = [{"mode": j + 1, "frequency_hz": float(f)} for j, f in enumerate(modes.frequencies_hz)]
+def write_frequencies_csv(path, modes: ModalSolution, classes: ModeClasses,
+                          base_state: str) -> Path:
+    """Write one row per mode (columns :data:`FREQUENCY_COLUMNS`, modes numbered from 1)."""
+    rows = [{"base_state": base_state, **row}
+            for row in classes.rows(np.asarray(modes.frequencies_hz))]
     return write_atomic(path, _csv_text(FREQUENCY_COLUMNS, rows))
 
 

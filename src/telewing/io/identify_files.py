@@ -10,16 +10,21 @@ file                       content
 parameters.json            identified E [MPa], h [mm], alpha, fitness, swarm settings,
                            timings, rod statistics per interface
 convergence.csv            iteration, best fitness, mean swarm fitness
-frequencies.csv            paired modes: reference / equivalent frequency [Hz], error [%],
-                           MAC
+frequencies.csv            paired modes: reference / equivalent mode number and class,
+                           frequency [Hz], error [%], MAC
 mac.csv                    MAC matrix (rows: reference modes, columns: equivalent modes)
-correlation.json           summary figures, frequencies, errors, MAC, static error
-                           normalisation
+correlation.json           summary figures, the compared modes (numbers, classes), pairs,
+                           frequencies, errors, MAC, static error normalisation, the
+                           reference's modal base state
 static_error.csv           per focus node: coordinates [mm], reference / equivalent
                            displacement [mm], error [%]
 sensitivity_h_alpha.csv    fitness on the (h, alpha) grid at the identified E
 sensitivity_modulus.csv    fitness over E at the identified (h, alpha)
 =========================  ==============================================================
+
+Mode numbers count from 1 in each model's full mode list: the correlation compares the first n
+out-of-plane wing modes (bending, torsion) of each model, so they need not be 1 ... n; classes
+are those of :mod:`telewing.modal.classes` (docs/modal.md).
 """
 
 from __future__ import annotations
@@ -36,6 +41,13 @@ from ..equivalence.rods import RodStatistics
 from ..equivalence.sensitivity import GapCoefficientScan, ModulusScan
 from ..equivalence.wing import Correlation
 from .flutter_files import write_atomic
+
+#: The reference's modal base states (``correlation.json``).
+BASE_STATES = {
+    "loaded": "contact state of the static 1 Pa reference solution: its closed points tied "
+              "along the normal, its open points free",
+    "touching": "every contact point of the overlap closed",
+}
 
 
 def _csv(rows, header) -> str:
@@ -99,26 +111,28 @@ def convergence_csv_text(result: IdentificationResult) -> str:
 
 
 def frequencies_csv_text(corr: Correlation) -> str:
-    """Paired modes (numbers from 1), frequencies [Hz], relative error [%], paired MAC."""
-    pr, mc = corr.modal.pairing, corr.modal
-    rows = ((int(i) + 1, int(j) + 1, float(fr), float(fe), 100.0 * float(e), float(m))
-            for i, j, fr, fe, e, m in zip(pr.reference_modes, pr.equivalent_modes,
-                                          mc.reference_hz, mc.equivalent_hz, mc.relative_error,
-                                          pr.paired_mac, strict=True))
-    return _csv(rows, ("reference_mode", "equivalent_mode", "reference_hz", "equivalent_hz",
-                       "error_percent", "mac"))
+    """Paired modes (numbers from 1 in each model's mode list, classes), frequencies [Hz],
+    relative error [%], paired MAC (empty class: not classified)."""
+    rows = ((p["reference_mode"], p["equivalent_mode"], p["reference_class"] or "",
+             p["equivalent_class"] or "", p["reference_hz"], p["equivalent_hz"],
+             100.0 * p["relative_error"], p["mac"]) for p in corr.pairs())
+    return _csv(rows, ("reference_mode", "equivalent_mode", "reference_class",
+                       "equivalent_class", "reference_hz", "equivalent_hz", "error_percent",
+                       "mac"))
 
 
 def mac_csv_text(corr: Correlation) -> str:
-    """The MAC matrix; first column the reference mode number."""
+    """The MAC matrix of the compared modes; first column the reference mode number, the
+    header names the equivalent mode numbers (from 1 in each model's mode list)."""
     mac = corr.modal.mac
-    header = ("reference_mode", *[f"equivalent_{j + 1}" for j in range(mac.shape[1])])
-    return _csv(([i + 1, *map(float, row)] for i, row in enumerate(mac)), header)
+    header = ("reference_mode", *[f"equivalent_{int(j) + 1}" for j in corr.equivalent_mode_index])
+    return _csv(([int(i) + 1, *map(float, row)] for i, row in
+                 zip(corr.reference_mode_index, mac, strict=True)), header)
 
 
-def correlation_record(corr: Correlation) -> dict:
-    """JSON record of the correlation (summary, frequencies, MAC, static normalisation)."""
-    mc, pr = corr.modal, corr.modal.pairing
+def correlation_record(corr: Correlation, base_state: str) -> dict:
+    """JSON record of the correlation (summary, compared modes, pairs, MAC, static
+    normalisation, the reference's modal base state ``"loaded"`` or ``"touching"``)."""
     return {
         "summary": {k: _num(v) for k, v in corr.summary().items()},
         "static_error_normalisation": corr.static.normalisation,
@@ -128,16 +142,23 @@ def correlation_record(corr: Correlation) -> dict:
             "local": "|u_eq,i - u_ref,i| / |u_ref,i|",
         }[corr.static.normalisation],
         "reference_max_displacement_mm": 1e3 * corr.static.reference_max_m,
+        "mode_selection": corr.selection,
+        "reference_modes": [int(i) + 1 for i in corr.reference_mode_index],
+        "equivalent_modes": [int(i) + 1 for i in corr.equivalent_mode_index],
+        "reference_classes": list(corr.reference_classes),
+        "equivalent_classes": list(corr.equivalent_classes),
         "reference_hz": corr.reference_hz.tolist(),
         "equivalent_hz": corr.equivalent_hz.tolist(),
-        "pairs": [{"reference_mode": int(i) + 1, "equivalent_mode": int(j) + 1,
-                   "reference_hz": float(fr), "equivalent_hz": float(fe),
-                   "error_percent": 100.0 * float(e), "mac": float(m)}
-                  for i, j, fr, fe, e, m in zip(pr.reference_modes, pr.equivalent_modes,
-                                                mc.reference_hz, mc.equivalent_hz,
-                                                mc.relative_error, pr.paired_mac, strict=True)],
-        "mac": mc.mac.tolist(),
-        "modal_base_state": "reference linearised about the touching state (SPEC 3)",
+        "pairs": [{"reference_mode": p["reference_mode"], "equivalent_mode": p["equivalent_mode"],
+                   "reference_class": p["reference_class"],
+                   "equivalent_class": p["equivalent_class"],
+                   "reference_hz": p["reference_hz"], "equivalent_hz": p["equivalent_hz"],
+                   "error_percent": 100.0 * p["relative_error"], "mac": p["mac"]}
+                  for p in corr.pairs()],
+        "mac": corr.modal.mac.tolist(),
+        "modal_base_state": base_state,
+        "modal_base_state_definition": (f"reference linearised about the {base_state} state: "
+                                        f"{BASE_STATES.get(base_state, base_state)}"),
     }
 
 

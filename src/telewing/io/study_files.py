@@ -5,12 +5,21 @@ in every key (SPEC section 9): mm, km, deg, m/s, Hz, MPa, percent.
 
 summary.json
     ``software`` (name, version), ``settings`` (the configuration in file units, as ``telewing
-    init`` writes it), ``mesh``, ``reference`` (extension, modal base state, frequencies),
-    ``identification`` (E [MPa], h [mm], alpha, fitness, convergence curve), ``correlation``
-    (static error map maximum and its normalisation, paired frequencies and errors, MAC matrix),
-    ``states`` (per extension: frequencies, rods), ``flutter`` (one row per sweep point, the
+    init`` writes it), ``mesh``, ``reference`` (extension, modal base state and its meaning,
+    frequencies, ``mode_classes``), ``identification`` (E [MPa], h [mm], alpha, fitness,
+    convergence curve), ``correlation`` (static error map maximum and its normalisation; which
+    modes were compared, their numbers and classes; the paired modes' numbers, classes,
+    frequencies, errors and MAC; the MAC matrix), ``states`` (per extension: frequencies,
+    ``mode_classes``, rods), ``flutter`` (one row per sweep point, the
     columns of :data:`FLUTTER_COLUMNS` plus ``sweeps``, ``divergence_speeds_mps``, ``warnings``,
     ``seconds``, ``reused``), ``warnings`` and ``timings_s``.
+
+    ``mode_classes`` lists every mode of a model (:meth:`telewing.modal.classes.ModeClasses.rows`):
+    ``mode`` (from 1), ``frequency_hz``, ``class`` (bending, torsion, in-plane, actuator-local,
+    panel) and the kinetic-energy fractions ``normal_fraction``, ``inplane_fraction``,
+    ``rotation_fraction``, ``local_fraction``, ``torsion_fraction``, ``section_fraction``
+    (docs/modal.md). Mode numbers in ``correlation`` count from 1 in each model's full mode
+    list; the MAC matrix's rows and columns are ``reference_modes`` and ``equivalent_modes``.
 
 flutter.csv
     The rows of ``flutter`` with the columns :data:`FLUTTER_COLUMNS`; ``coupled_modes`` is a
@@ -47,6 +56,20 @@ def _num(x, digits: int = 10):
 
 def _list(a) -> list:
     return [_num(v) for v in np.asarray(a, dtype=float).ravel()]
+
+
+#: What the reference's modal base states mean (summary, report).
+BASE_STATE_TEXT = {
+    "loaded": "the contact state of the static solution: its closed points tied along the "
+              "normal, its open points free",
+    "touching": "every contact point of the overlap closed",
+}
+
+
+def mode_class_rows(classes, frequencies_hz) -> list[dict]:
+    """``ModeClasses.rows`` with the numbers rounded as in the rest of the summary."""
+    return [{k: (_num(v) if isinstance(v, float) else v) for k, v in row.items()}
+            for row in classes.rows(np.asarray(frequencies_hz, dtype=float))]
 
 
 def sweeps_of(config, altitude_m: float, aoa_rad: float) -> list[str]:
@@ -118,7 +141,8 @@ def summary_record(result) -> dict:
     params = ident.parameters
     rows = [flutter_row(p, config, result.reused.get(f"point {k}", False))
             for p, k in zip(result.points, result.point_keys, strict=True)]
-    warnings = mach_warnings(rows)
+    warnings = list(ident.notes) + mach_warnings(rows)
+    pairs = corr.pairs()
     mesh = result.wing.mesh
     timings = {
         "mesh_s": _num(result.wall_s.get("mesh"), 4),
@@ -138,9 +162,11 @@ def summary_record(result) -> dict:
         "reference": {
             "extension_mm": _num(1e3 * ref.extension_m),
             "modal_base_state": ref.base_state,
+            "modal_base_state_definition": BASE_STATE_TEXT.get(ref.base_state, ref.base_state),
             "static_converged": ref.static_converged,
             "closed_contact_points": list(ref.n_closed),
             "frequencies_hz": _list(ref.modes.frequencies_hz),
+            "mode_classes": mode_class_rows(ref.classes, ref.modes.frequencies_hz),
         },
         "identification": {
             "youngs_modulus_mpa": _num(params.youngs_modulus_pa / 1e6),
@@ -158,10 +184,19 @@ def summary_record(result) -> dict:
             "fitness": _num(corr.fitness, 12),
             "max_static_error_percent": _num(100.0 * corr.static.max_abs_error),
             "static_error_normalisation": corr.static.normalisation,
+            "mode_selection": corr.selection,
+            "reference_modes": [int(i) + 1 for i in corr.reference_mode_index],
+            "equivalent_modes": [int(i) + 1 for i in corr.equivalent_mode_index],
+            "reference_classes": list(corr.reference_classes),
+            "equivalent_classes": list(corr.equivalent_classes),
             "reference_hz": _list(corr.reference_hz),
             "equivalent_hz": _list(corr.equivalent_hz),
-            "paired_reference_modes": [int(i) + 1 for i in pairing.reference_modes],
-            "paired_equivalent_modes": [int(i) + 1 for i in pairing.equivalent_modes],
+            "paired_reference_modes": [p["reference_mode"] for p in pairs],
+            "paired_equivalent_modes": [p["equivalent_mode"] for p in pairs],
+            "paired_reference_classes": [p["reference_class"] for p in pairs],
+            "paired_equivalent_classes": [p["equivalent_class"] for p in pairs],
+            "paired_reference_hz": _list(corr.modal.reference_hz),
+            "paired_equivalent_hz": _list(corr.modal.equivalent_hz),
             "paired_frequency_error_percent": _list(100.0 * corr.modal.relative_error),
             "max_abs_frequency_error_percent": _num(100.0 * corr.modal.max_abs_relative_error),
             "paired_mac": _list(pairing.paired_mac),
@@ -170,7 +205,9 @@ def summary_record(result) -> dict:
             "mac": [_list(r) for r in corr.modal.mac],
         },
         "states": [{"extension_mm": _num(1e3 * s.extension_m),
-                    "frequencies_hz": _list(s.frequencies_hz), "n_rods": int(s.n_rods)}
+                    "frequencies_hz": _list(s.frequencies_hz),
+                    "mode_classes": mode_class_rows(s.classes, s.frequencies_hz),
+                    "n_rods": int(s.n_rods)}
                    for s in result.states],
         "flutter": rows,
         "warnings": warnings,

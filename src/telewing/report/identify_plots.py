@@ -44,7 +44,8 @@ def convergence_figure(result: IdentificationResult) -> Figure:
 
 
 def mac_figure(corr: Correlation) -> Figure:
-    """The MAC matrix with its values; the one-to-one pairs outlined."""
+    """The MAC matrix of the compared modes with its values (ticks: mode number and frequency);
+    the one-to-one pairs outlined."""
     fig = _figure((5.5, 4.8))
     ax = fig.add_subplot()
     mac = corr.modal.mac
@@ -55,10 +56,14 @@ def mac_figure(corr: Correlation) -> Figure:
                     color="k" if mac[i, j] > 0.5 else "w")
     pr = corr.modal.pairing
     ax.plot(pr.equivalent_modes, pr.reference_modes, "rs", mfc="none", ms=14)
-    ax.set_xticks(range(mac.shape[1]), [f"{f:.1f}" for f in corr.equivalent_hz], rotation=45)
-    ax.set_yticks(range(mac.shape[0]), [f"{f:.1f}" for f in corr.reference_hz])
-    ax.set_xlabel("equivalent model mode [Hz]")
-    ax.set_ylabel("reference mode [Hz]")
+    ax.set_xticks(range(mac.shape[1]), [f"{int(n) + 1}: {f:.1f}" for n, f in
+                                        zip(corr.equivalent_mode_index, corr.equivalent_hz,
+                                            strict=True)], rotation=45)
+    ax.set_yticks(range(mac.shape[0]), [f"{int(n) + 1}: {f:.1f}" for n, f in
+                                        zip(corr.reference_mode_index, corr.reference_hz,
+                                            strict=True)])
+    ax.set_xlabel("equivalent model mode: frequency [Hz]")
+    ax.set_ylabel("reference mode: frequency [Hz]")
     ax.set_title("MAC")
     fig.colorbar(im, ax=ax)
     return fig

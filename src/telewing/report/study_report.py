@@ -10,9 +10,11 @@ Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot sta
 - ``flutter_vs_extension_aoa.png`` / ``flutter_vs_extension_altitude.png``: flutter Mach and
   frequency against extension, one curve per angle of attack / per altitude.
 
-The report (``report.md``) shows the identified parameters, the correlation figures, the flutter
-table and the figures; it states the modal base state of the reference and lists the
-aerodynamics' validity warnings (Mach outside piston theory's range is a warning, not an error).
+The report (``report.md``) shows the identified parameters, the correlation figures (which modes
+were compared, the paired modes' numbers and classes), every mode of the reference and of each
+state with its class (docs/modal.md), the flutter table and the figures; it states the modal
+base state of the reference and lists the aerodynamics' validity warnings (Mach outside piston
+theory's range is a warning, not an error).
 """
 
 from __future__ import annotations
@@ -84,16 +86,19 @@ def convergence_figure(history_best) -> Figure:
     return fig
 
 
-def mac_figure(mac) -> Figure:
-    """The MAC matrix (reference modes as rows, equivalent modes as columns)."""
+def mac_figure(mac, reference_modes=None, equivalent_modes=None) -> Figure:
+    """The MAC matrix (reference modes as rows, equivalent modes as columns), labelled with the
+    mode numbers (from 1) of the compared modes (default 1, 2, ...)."""
     fig, (ax,) = _new(size=(5.5, 4.8))
     mac = np.asarray(mac, float)
+    rows = range(1, mac.shape[0] + 1) if reference_modes is None else reference_modes
+    cols = range(1, mac.shape[1] + 1) if equivalent_modes is None else equivalent_modes
     im = ax.imshow(mac, vmin=0.0, vmax=1.0, cmap="Blues")
     for (i, j), v in np.ndenumerate(mac):
         ax.text(j, i, f"{v:.3f}", ha="center", va="center", fontsize=7,
                 color="white" if v > 0.6 else "black")
-    ax.set_xticks(range(mac.shape[1]), [str(j + 1) for j in range(mac.shape[1])])
-    ax.set_yticks(range(mac.shape[0]), [str(i + 1) for i in range(mac.shape[0])])
+    ax.set_xticks(range(mac.shape[1]), [str(int(j)) for j in cols])
+    ax.set_yticks(range(mac.shape[0]), [str(int(i)) for i in rows])
     ax.set_xlabel("equivalent mode")
     ax.set_ylabel("reference mode")
     ax.set_title("MAC")
@@ -131,12 +136,13 @@ def write_figures(result, out_dir) -> list[Path]:
     """Write every PNG figure of the study into ``out_dir``; returns the paths."""
     out = Path(out_dir)
     s = result.config.study
+    corr = result.identification.correlation
     written = [
         write_atomic(out / "static_maps.png", _png(static_maps_figure(result))),
         write_atomic(out / "pso_convergence.png",
                      _png(convergence_figure(result.identification.history_best))),
-        write_atomic(out / "mac.png", _png(mac_figure(result.identification.correlation.
-                                                       modal.mac))),
+        write_atomic(out / "mac.png", _png(mac_figure(
+            corr.modal.mac, corr.reference_mode_index + 1, corr.equivalent_mode_index + 1))),
     ]
     for p in _select(result, "reference"):
         tag = f"e{1e3 * p.extension_m:g}"
@@ -163,6 +169,40 @@ def _fmt(x, spec: str = ".4g") -> str:
     return "-" if x is None else format(x, spec)
 
 
+def _definition(ref: dict) -> str:
+    text = ref.get("modal_base_state_definition")
+    return f" ({text})" if text and text != ref["modal_base_state"] else ""
+
+
+def _compared(corr: dict) -> str:
+    ref = ", ".join(str(m) for m in corr["reference_modes"])
+    eq = ", ".join(str(m) for m in corr["equivalent_modes"])
+    n = len(corr["reference_modes"])
+    what = (f"the first {n} out-of-plane wing modes (bending, torsion) of each model"
+            if corr["mode_selection"] == "out-of-plane" else f"the first {n} modes of each model")
+    return f"{what}: reference modes {ref}; equivalent modes {eq}"
+
+
+def _modes_table(summary: dict) -> list[str]:
+    """Every mode of the reference and of each state: frequency [Hz] and class."""
+    ref = summary["reference"]
+    columns = [(f"reference e = {ref['extension_mm']:g} mm ({ref['modal_base_state']})",
+                ref["mode_classes"])]
+    columns += [(f"equivalent e = {s['extension_mm']:g} mm", s["mode_classes"])
+                for s in summary["states"]]
+    n = max(len(c) for _, c in columns)
+    lines = ["", "## Modes and their classes", "",
+             "Frequency [Hz] and class of every mode (by where its kinetic energy goes; "
+             "docs/modal.md).", "",
+             "| mode | " + " | ".join(name for name, _ in columns) + " |",
+             "|---|" + "---|" * len(columns)]
+    for k in range(n):
+        cells = [f"{c[k]['frequency_hz']:.3f} {c[k]['class']}" if k < len(c) else "-"
+                 for _, c in columns]
+        lines.append(f"| {k + 1} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def report_markdown(summary: dict, figures: list[str]) -> str:
     """The one-page Markdown report from the summary record and the figure file names."""
     ident, corr, ref = summary["identification"], summary["correlation"], summary["reference"]
@@ -182,20 +222,26 @@ def report_markdown(summary: dict, figures: list[str]) -> str:
         f"{ident['n_evaluations']} evaluations ({ident['search']}).",
         f"- Static: maximum error {corr['max_static_error_percent']:.3g} % "
         f"(normalisation {corr['static_error_normalisation']}).",
-        f"- Modes of the reference linearised about the **{ref['modal_base_state']}** state.",
+        f"- Modes of the reference linearised about the **{ref['modal_base_state']}** state"
+        f"{_definition(ref)}.",
+        f"- Compared: {_compared(corr)}.",
         f"- Paired modes: MAC >= {corr['min_paired_mac']:.4f}, off-pair <= "
         f"{corr['max_off_pair_mac']:.4f}; largest frequency error "
         f"{corr['max_abs_frequency_error_percent']:.3g} %.",
         "",
-        "| mode (ref / eq) | reference [Hz] | equivalent [Hz] | error [%] | MAC |",
-        "|---|---|---|---|---|",
+        "| mode (ref / eq) | class (ref / eq) | reference [Hz] | equivalent [Hz] | error [%] | "
+        "MAC |",
+        "|---|---|---|---|---|---|",
     ]
     for i, (a, b) in enumerate(zip(corr["paired_reference_modes"],
                                    corr["paired_equivalent_modes"], strict=True)):
-        lines.append(f"| {a} / {b} | {corr['reference_hz'][i]:.3f} | "
-                     f"{corr['equivalent_hz'][i]:.3f} | "
+        ca, cb = corr["paired_reference_classes"][i], corr["paired_equivalent_classes"][i]
+        lines.append(f"| {a} / {b} | {ca or '-'} / {cb or '-'} | "
+                     f"{corr['paired_reference_hz'][i]:.3f} | "
+                     f"{corr['paired_equivalent_hz'][i]:.3f} | "
                      f"{corr['paired_frequency_error_percent'][i]:+.3f} | "
                      f"{corr['paired_mac'][i]:.4f} |")
+    lines += _modes_table(summary)
     lines += ["", "## Flutter", "",
               "| extension [mm] | altitude [km] | aoa [deg] | V_f [m/s] | Mach | f [Hz] | "
               "coupled modes |", "|---|---|---|---|---|---|---|"]

@@ -102,6 +102,26 @@ def loads(data: bytes):
     return pickle.loads(data)
 
 
+def is_complete(value, depth: int = 3) -> bool:
+    """Whether every field of a dataclass result (and of the dataclasses in its fields, down to
+    ``depth`` levels) is set.
+
+    A pickle restores an instance's ``__dict__`` as it was stored, so a result cached by an
+    older version of a stage class lacks the fields added since (the keys hash the settings and
+    the version string, not the classes) and would fail only when the field is read. Such a
+    file counts as missing and is recomputed.
+    """
+    if depth < 0 or not dataclasses.is_dataclass(value) or isinstance(value, type):
+        return True
+    state = getattr(value, "__dict__", None)
+    for f in dataclasses.fields(value):
+        if state is not None and f.name not in state:
+            return False
+        if not is_complete(getattr(value, f.name, None), depth - 1):
+            return False
+    return True
+
+
 @dataclasses.dataclass(frozen=True)
 class StageStore:
     """The cache folder of a run: one pickle per (stage, settings key).
@@ -131,13 +151,15 @@ class StageStore:
         return self.path(stage, key).is_file()
 
     def load(self, stage: str, key: str):
-        """The stored result, or None when missing or unreadable (a damaged file)."""
+        """The stored result, or None when missing, unreadable (a damaged file) or stale (a
+        dataclass pickled before a field was added: see :func:`is_complete`)."""
         path = self.path(stage, key)
         try:
-            return loads(path.read_bytes())
+            value = loads(path.read_bytes())
         except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError,
                 TypeError, ValueError):
             return None
+        return value if is_complete(value) else None
 
     def save(self, stage: str, key: str, value) -> Path:
         return write_atomic(self.path(stage, key), dumps(value))

@@ -45,6 +45,7 @@ from ..flutter.wing import wing_modal_basis
 from ..geometry.model import WingMesh, WingModel
 from ..geometry.settings import WingSettings
 from ..geometry.wing_mesh import build_wing_mesh
+from ..modal.classes import ModeClasses, wing_mode_classes
 from .flutter_stage import exposed_planform
 
 
@@ -77,9 +78,13 @@ class ReferenceResult:
         Closed contact points per interface in the static solution.
     modes : ModalSolution
         Linearised about ``base_state``.
-    base_state : {"touching", "loaded"}
+    classes : ModeClasses
+        Class and kinetic-energy fractions of every mode (:mod:`telewing.modal.classes`).
+    base_state : {"loaded", "touching"}
+        ``loaded``: the contact state of the static solution (closed points tied along the
+        normal, open points free); ``touching``: every contact point of the overlap closed.
     seconds : dict of str to float
-        ``static_s``, ``modes_s`` [s].
+        ``static_s``, ``modes_s`` [s] (``modes_s`` includes the classification).
     """
 
     extension_m: float
@@ -87,6 +92,7 @@ class ReferenceResult:
     static_converged: bool
     n_closed: tuple[int, ...]
     modes: ModalSolution
+    classes: ModeClasses
     base_state: str
     seconds: dict
 
@@ -107,11 +113,13 @@ def reference_stage(wing: WingMesh, config: Config) -> ReferenceResult:
     t1 = time.perf_counter()
     base = static if config.reference.modal_base_state == "loaded" else None
     modes = reference_modes(ref, config.modes.n_modes, base_state=base)
+    classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, modes.phi)
     t2 = time.perf_counter()
     n_closed = tuple(int(np.count_nonzero(s.closed)) for s in static.interfaces)
-    return ReferenceResult(e, static.u, bool(static.converged), n_closed, modes,
-                           config.reference.modal_base_state,
-                           {"static_s": t1 - t0, "modes_s": t2 - t1})
+    return ReferenceResult(extension_m=e, u_m=static.u, static_converged=bool(static.converged),
+                           n_closed=n_closed, modes=modes, classes=classes,
+                           base_state=config.reference.modal_base_state,
+                           seconds={"static_s": t1 - t0, "modes_s": t2 - t1})
 
 
 def identification_settings(config: Config) -> IdentificationSettings:
@@ -137,34 +145,50 @@ class StateResult:
     frequencies_hz : ndarray, shape (n_modes,)
     mode_shapes_m : ndarray, shape (n_modes, n_nodes, 3)
         Nodal translations of the mass-normalised modes.
+    classes : ModeClasses
+        Class and kinetic-energy fractions of every mode (:mod:`telewing.modal.classes`; the
+        rods are massless, so the mass matrix is the reference's).
     basis : ModalBasis
         The modes at the flutter spline points.
     planform : WingPlanform
         The exposed planform of the aerodynamic panels.
     n_rods : int
     seconds : float
-        Wall time of assembly and modal solution [s].
+        Wall time of assembly, modal solution and classification [s].
     """
 
     extension_m: float
     parameters: RodParameters
     frequencies_hz: np.ndarray
     mode_shapes_m: np.ndarray
+    classes: ModeClasses
     basis: ModalBasis
     planform: WingPlanform
     n_rods: int
     seconds: float
 
 
+def equivalent_classes(model: WingModel, eq, modes: ModalSolution) -> ModeClasses:
+    """Mode classes of the rod-equivalent model ``eq`` of ``model`` (its mass matrix is the
+    reference's: the rods are massless)."""
+    return wing_mode_classes(model.mesh, eq.dofmap, eq.m, modes.phi)
+
+
 def _state_from_modes(model: WingModel, eq, modes: ModalSolution, config: Config,
-                      seconds: float) -> StateResult:
+                      seconds: float, classes: ModeClasses | None = None) -> StateResult:
     e = float(model.extension_m)
-    return StateResult(e, eq.parameters, modes.frequencies_hz.copy(),
-                       translations(eq.dofmap, modes.phi),
-                       wing_modal_basis(model, eq.dofmap, modes, None,
-                                        config.flutter.structural_damping_g,
-                                        config.flutter.spline_max_points),
-                       exposed_planform(config.geometry, e), eq.n_rods, seconds)
+    t0 = time.perf_counter()
+    if classes is None:
+        classes = equivalent_classes(model, eq, modes)
+    seconds += time.perf_counter() - t0
+    return StateResult(extension_m=e, parameters=eq.parameters,
+                       frequencies_hz=modes.frequencies_hz.copy(),
+                       mode_shapes_m=translations(eq.dofmap, modes.phi), classes=classes,
+                       basis=wing_modal_basis(model, eq.dofmap, modes, None,
+                                              config.flutter.structural_damping_g,
+                                              config.flutter.spline_max_points),
+                       planform=exposed_planform(config.geometry, e), n_rods=eq.n_rods,
+                       seconds=seconds)
 
 
 def state_stage(wing: WingMesh, extension_m: float, parameters: RodParameters,
@@ -201,11 +225,14 @@ class IdentificationStageResult:
         Convergence curve of the swarm (best F per iteration).
     n_evaluations : int
     correlation : Correlation
-        Static error map, frequencies, MAC and pairing.
+        Static error map, frequencies, MAC and pairing of the first
+        ``modes.n_correlation_modes`` out-of-plane wing modes of each model.
     reference_state : StateResult
         The equivalent model's modal state at the reference extension (reused by the sweep).
     seconds : dict of str to float
         ``identification_s``, ``correlation_s`` [s] and the swarm's own timings.
+    notes : tuple of str
+        What a report should say (fewer out-of-plane modes correlated than asked).
     """
 
     parameters: RodParameters
@@ -215,6 +242,7 @@ class IdentificationStageResult:
     correlation: Correlation
     reference_state: StateResult
     seconds: dict
+    notes: tuple[str, ...] = ()
 
 
 def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Config,
@@ -246,12 +274,39 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Con
     t1 = time.perf_counter()
     eq = build_equivalent_model(model, params, supports, area_m2=ic.rod_area_m2)
     modes = equivalent_modes(eq, config.modes.n_modes)
+    eq_classes = equivalent_classes(model, eq, modes)
     t2 = time.perf_counter()
-    corr = correlate(ref, reference.u_m, reference.modes, eq, config.modes.n_correlation_modes,
-                     pressure_pa=config.reference.pressure_pa, eq_modes=modes)
+    n_corr, notes = _correlation_count(config.modes.n_correlation_modes, reference.classes,
+                                       eq_classes, config.modes.n_modes)
+    corr = correlate(ref, reference.u_m, reference.modes, eq, n_corr,
+                     pressure_pa=config.reference.pressure_pa, eq_modes=modes,
+                     ref_classes=reference.classes, eq_classes=eq_classes)
     t3 = time.perf_counter()
-    state = _state_from_modes(model, eq, modes, config, t2 - t1)
+    state = _state_from_modes(model, eq, modes, config, t2 - t1, eq_classes)
     seconds = {"identification_s": t1 - t0, "correlation_s": t3 - t1, **swarm_s}
     fitness = float(corr.fitness if history is None else ident.fitness)
     history = np.array([fitness]) if history is None else history
-    return IdentificationStageResult(params, fitness, history, n_eval, corr, state, seconds)
+    return IdentificationStageResult(params, fitness, history, n_eval, corr, state, seconds,
+                                     notes)
+
+
+def _correlation_count(n_asked: int, ref_classes: ModeClasses, eq_classes: ModeClasses,
+                       n_computed: int) -> tuple[int, tuple[str, ...]]:
+    """How many out-of-plane wing modes the correlation compares, and a note when fewer than
+    asked (rather than losing the swarm's result to an error after it ran).
+
+    Raises
+    ------
+    RuntimeError
+        If either model has no out-of-plane wing mode among its computed modes.
+    """
+    n_ref, n_eq = ref_classes.out_of_plane.size, eq_classes.out_of_plane.size
+    n = min(n_asked, n_ref, n_eq)
+    if n == n_asked:
+        return n, ()
+    text = (f"the reference has {n_ref} and the equivalent model {n_eq} out-of-plane wing "
+            f"modes among their {n_computed} modes")
+    if n == 0:
+        raise RuntimeError(f"correlation: nothing to compare: {text}; raise [modes] n_modes")
+    return n, (f"correlation: {n} out-of-plane wing modes compared instead of {n_asked}: "
+               f"{text} (raise [modes] n_modes)",)

@@ -3,7 +3,7 @@
     python benchmarks/calibrate.py sensitivity [--preset coarse] [--base FILE.json]
     python benchmarks/calibrate.py search [--preset coarse] [--particles 12] [--iterations 10]
                                           [--seed 0] [--workers 2] [--out calibration.json]
-    python benchmarks/calibrate.py check [--preset coarse] [--base FILE.json]
+    python benchmarks/calibrate.py check [--preset coarse] [--base FILE.json] [--extension MM]
 
 ``sensitivity`` changes each free value by +-10 % about the base set (the defaults, or a JSON
 file of values in file units) and prints the change of each of the four out-of-plane
@@ -43,9 +43,10 @@ from telewing.geometry.settings import GeometrySettings  # noqa: E402
 
 
 def _evaluate(args):
-    values, preset, with_flutter = (*args, True)[:3]
+    values, preset, with_flutter, extension_m = (*args, True, None)[:4]
     try:
-        ev = evaluate_wing(geometry_from_parameters(values), preset, with_flutter=with_flutter)
+        ev = evaluate_wing(geometry_from_parameters(values), preset, with_flutter=with_flutter,
+                           extension_m=extension_m)
     except ValueError as exc:  # a combination that is no wing
         return values, None, str(exc)
     return values, ev, ""
@@ -130,7 +131,8 @@ def search(args) -> None:
                           callback=lambda it, f, x: print(
                               f"iteration {it}: best score {-f:.4f} "
                               f"({time.perf_counter() - t0:.0f} s)", flush=True))
-    record = {"preset": args.preset, "seed": args.seed, "flutter_weight": args.flutter_weight, "particles": args.particles,
+    record = {"preset": args.preset, "seed": args.seed, "flutter_weight": args.flutter_weight,
+              "particles": args.particles,
               "iterations": args.iterations, "score": best["score"],
               "values": best.get("values"), "evaluation": best.get("evaluation"),
               "history_best_score": [-float(v) for v in result.history_best],
@@ -152,16 +154,22 @@ def _record(ev) -> dict:
 
 def check(args) -> None:
     values = _base(args.base)
-    _, ev, err = _evaluate((values, args.preset))
-    print(_line(values, ev, err))
+    e_m = None if args.extension is None else 1e-3 * args.extension
+    _, ev, err = _evaluate((values, args.preset, True, e_m))
+    where = f"{args.preset}, e = {args.extension or 1e3 * TARGETS.extension_m:g} mm"
+    print(f"{where}: {_line(values, ev, err)}")
     if ev is not None:
         for r in ev.classes.rows(ev.frequencies_hz):
             print(f"  mode {r['mode']:2d} {r['frequency_hz']:8.2f} Hz {r['class']:15s} "
                   f"normal {r['normal_fraction']:.3f} torsion {r['torsion_fraction']:.3f} "
                   f"local {r['local_fraction']:.3f}")
-        print(f"  targets: {TARGETS.frequencies_hz} Hz, flutter {TARGETS.flutter_speed_mps} "
-              f"m/s, {TARGETS.flutter_frequency_hz} Hz, modes {TARGETS.coupled_modes}; "
-              f"mass {ev.mass_kg:.1f} kg")
+        print(f"  flutter Mach {ev.flutter_mach:.2f}; coupled modes {ev.coupled_modes} (all "
+              f"modes), {ev.coupled_out_of_plane} (out-of-plane); closed fraction "
+              f"{', '.join(f'{100 * c:.1f} %' for c in ev.closed_fraction)}; "
+              f"mass {ev.mass_kg:.1f} kg; {ev.seconds:.1f} s")
+        print(f"  targets (e = 1000 mm): {TARGETS.frequencies_hz} Hz, flutter "
+              f"{TARGETS.flutter_speed_mps} m/s, Mach {TARGETS.flutter_mach}, "
+              f"{TARGETS.flutter_frequency_hz} Hz, modes {TARGETS.coupled_modes}")
 
 
 def main() -> None:
@@ -174,6 +182,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="calibration.json")
+    ap.add_argument("--extension", type=float, default=None, metavar="MM",
+                    help="check: extension length (default 1000 mm)")
     ap.add_argument("--flutter-weight", type=float, default=1.0,
                     help="weight of the flutter point in the score; 0 fits the frequencies "
                          "only and skips the flutter solve")

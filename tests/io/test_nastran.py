@@ -211,6 +211,8 @@ def test_wing_deck_is_the_equivalent_model(wing):
     assert read.sol == 145
     text = path.read_text()
     assert "Units: mm, tonne, s, N, MPa" in text.splitlines()[1]
+    assert "about the 'loaded' base state" in text.splitlines()[2]
+    assert "chordwise limiter 'relative_guide'" in text.splitlines()[2]
 
     # rebuild from the cards: the reduced stiffness and mass equal the equivalent model's
     deck = read_deck_structure(path)

@@ -123,8 +123,9 @@ def classify_modes(
     is_local = np.zeros(dofmap.index.shape[0], dtype=bool)
     is_local[np.asarray(local_nodes, dtype=np.int64)] = True
     local = share(is_local[node])
-    torsion, section = _section_shares(phi, m, dofmap, nodes_m, np.asarray(wing_shell_nodes, np.int64),
-                             normal_axis, span_axis)
+    torsion, section = _section_shares(phi, m, dofmap, nodes_m,
+                                       np.asarray(wing_shell_nodes, np.int64), normal_axis,
+                                       span_axis)
     classes = []
     for i in range(phi.shape[1]):
         if local[i] >= 0.5:

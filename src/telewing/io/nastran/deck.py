@@ -160,10 +160,15 @@ def write_equivalent_deck(path, eq, config, *, altitude_m: float | None = None,
     e_mm = 1e3 * eq.model.extension_m
     model = equivalent_structure(eq)
     p = eq.parameters
+    s = eq.supports.settings
     header = [f"telewing {__version__}: rod-equivalent model at extension e = {e_mm:g} mm "
-              f"(SPEC sections 4 and 8)",
+              f"(docs/equivalence.md, docs/nastran.md)",
               "Units: mm, tonne, s, N, MPa; density t/mm^3, velocity mm/s (PARAM VREF 1000: "
               "velocities printed in m/s)",
+              f"Rods identified on the contact reference's static solution; its modes (the "
+              f"correlation) about the {config.reference.modal_base_state!r} base state; "
+              f"supports: chordwise limiter "
+              f"{s.chordwise_limiter!r}, spanwise lock {s.spanwise_lock!r}",
               f"Rods: E = {p.youngs_modulus_pa * MPA_PER_PA:.9g} MPa, h = "
               f"{p.gap_m * MM_PER_M:.9g} mm, alpha = {p.length_coefficient:.9g}, A = "
               f"{eq.area_m2 * MM2_PER_M2:g} mm^2, massless; wing side move "

@@ -6,7 +6,8 @@
     python benchmarks/calibrate.py check [--preset coarse] [--base FILE.json] [--extension MM]
 
 ``sensitivity`` changes each free value by +-10 % about the base set (the defaults, or a JSON
-file of values in file units) and prints the change of each of the four out-of-plane
+file of values in file units; the actuator's metal is replaced by its neighbours in the list
+aluminium, titanium, steel) and prints the change of each of the four out-of-plane
 frequencies and of the flutter point. ``search`` runs a particle swarm over the plausible
 ranges (``telewing.calibration.PARAMETERS``) on the score
 ``telewing.calibration.calibration_error``, one progress line per evaluation, and writes the
@@ -31,6 +32,7 @@ from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 import numpy as np  # noqa: E402
 
 from telewing.calibration import (  # noqa: E402
+    ACTUATOR_MATERIALS,
     PARAMETERS,
     TARGETS,
     calibration_error,
@@ -75,10 +77,19 @@ def _base(path: str | None) -> dict[str, float]:
 def sensitivity(args) -> None:
     base = _base(args.base)
     runs = [(dict(base), args.preset)]
+    labels = []
     for p in PARAMETERS:
         for sign in (+1, -1):
             v = dict(base)
-            v[p.name] = base[p.name] * (1.0 + 0.1 * sign)
+            if p.name == "actuator_material":  # a choice: the neighbouring metals instead
+                k = int(base[p.name]) + sign
+                if not 0 <= k < len(ACTUATOR_MATERIALS):
+                    continue
+                v[p.name] = float(k)
+                labels.append((p.name, ACTUATOR_MATERIALS[k].name))
+            else:
+                v[p.name] = base[p.name] * (1.0 + 0.1 * sign)
+                labels.append((p.name, f"{10 * sign:+d} %"))
             runs.append((v, args.preset))
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_evaluate, runs))
@@ -86,20 +97,18 @@ def sensitivity(args) -> None:
     if ev0 is None:
         raise SystemExit(f"base set infeasible: {err0}")
     print(f"base ({args.preset}): {_line(*results[0])}")
-    head = "parameter                  change  " + "  ".join(f"  df{i + 1} %" for i in range(4))
+    head = "parameter                     change  " + "  ".join(f"  df{i + 1} %" for i in range(4))
     print(head + "   dV_f %   df_f %")
     f0 = ev0.out_of_plane_hz[:4]
-    for k, p in enumerate(PARAMETERS):
-        for j, sign in enumerate((+1, -1)):
-            _, ev, err = results[1 + 2 * k + j]
-            if ev is None:
-                print(f"{p.name:26s} {10 * sign:+4d} %  infeasible ({err[:60]})")
-                continue
-            df = 100 * (ev.out_of_plane_hz[:4] / f0 - 1)
-            dv = 100 * (ev.flutter_speed_mps / ev0.flutter_speed_mps - 1)
-            dff = 100 * (ev.flutter_frequency_hz / ev0.flutter_frequency_hz - 1)
-            print(f"{p.name:26s} {10 * sign:+4d} %  " + "  ".join(f"{x:+7.2f}" for x in df)
-                  + f"  {dv:+7.2f}  {dff:+7.2f}")
+    for (name, change), (_, ev, err) in zip(labels, results[1:], strict=True):
+        if ev is None:
+            print(f"{name:26s} {change:>9s}  infeasible ({err[:60]})")
+            continue
+        df = 100 * (ev.out_of_plane_hz[:4] / f0 - 1)
+        dv = 100 * (ev.flutter_speed_mps / ev0.flutter_speed_mps - 1)
+        dff = 100 * (ev.flutter_frequency_hz / ev0.flutter_frequency_hz - 1)
+        print(f"{name:26s} {change:>9s}  " + "  ".join(f"{x:+7.2f}" for x in df)
+              + f"  {dv:+7.2f}  {dff:+7.2f}")
 
 
 def search(args) -> None:

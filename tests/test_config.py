@@ -69,7 +69,7 @@ BAD = {
                                        "span_mm = 3000 mm"]),
     "actuator taller than the airfoil": ({"geometry": {"middle_part_z_max_mm": 80}},
                                          ["middle_part_z_max_mm = 80 mm",
-                                          "middle_part_z_max_mm < 57.8005 mm"]),
+                                          "middle_part_z_max_mm < 56.5302 mm"]),
     "element larger than the chord": ({"mesh": {"shell_element_size_mm": 1500}},
                                       ["[mesh] shell_element_size_mm = 1500 mm",
                                        "chord_mm = 1000 mm"]),

@@ -488,7 +488,7 @@ def _convert_scalar(where: str, ff: FileField, value):
         return value
     if isinstance(value, int | float):
         lo, hi = meta.get("low"), meta.get("high")
-        si = value * ff.factor if isinstance(value, float) else value
+        si = to_si(value, ff.factor) if isinstance(value, float) else value
         bad = not math.isfinite(si)
         if lo is not None:
             bad |= si <= lo if meta["low_open"] else si < lo
@@ -514,7 +514,7 @@ def _convert_value(where: str, ff: FileField, value):
             if isinstance(v, bool) or not isinstance(v, int | float):
                 raise ConfigError(f"{where} must be an array of numbers, got an item "
                                   f"{_type_name(v)} {v!r}")
-            out.append(float(v) * ff.factor)
+            out.append(to_si(float(v), ff.factor))
         return tuple(out)
     if isinstance(ff.default, IsotropicMaterial):
         if not isinstance(value, dict):
@@ -531,7 +531,7 @@ def _convert_value(where: str, ff: FileField, value):
             name, factor = MATERIAL_KEYS[key]
             if isinstance(v, bool) or not isinstance(v, int | float):
                 raise ConfigError(f"{where}.{key} must be a number, got {_type_name(v)} {v!r}")
-            kwargs[name] = float(v) * factor
+            kwargs[name] = to_si(float(v), factor)
         try:
             return IsotropicMaterial(name=ff.default.name, **kwargs)
         except (TypeError, ValueError) as exc:
@@ -646,6 +646,17 @@ def _to_file_value(ff: FileField, value):
     if isinstance(value, float):
         return _round(value / ff.factor)
     return value
+
+
+def to_si(value: float, factor: float) -> float:
+    """``value`` in file units times ``factor`` (the SI value of one file unit), exact for
+    decimal values of the decimal prefixes: 72 mm is 72 / 1000 = 0.072 m, not
+    72 * 0.001 = 0.07200000000000001 m (so that a file written from the defaults reads back
+    equal to them)."""
+    inverse = 1.0 / factor
+    if factor < 1.0 and inverse == round(inverse):
+        return value / round(inverse)
+    return value * factor
 
 
 def _round(x: float) -> float:

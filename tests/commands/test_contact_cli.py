@@ -16,8 +16,9 @@ from telewing.modal.classes import MODE_CLASSES
 #: The first three modes of the coarse wing's reference at e = 1000 mm about the loaded base
 #: state (the default since the modal base state and the chordwise limiter changed to loaded
 #: and relative_guide), and their classes; computed with this command.
-LOADED_HZ = (5.833, 47.082, 56.050)
-LOADED_CLASSES = ("bending", "bending", "torsion")
+# the calibrated default wing, coarse, e = 1000 mm, loaded base state (docs/calibration.md)
+LOADED_HZ = (8.852, 54.673, 59.501)
+LOADED_CLASSES = ("bending", "torsion", "bending")
 
 
 def _run(argv):
@@ -64,7 +65,7 @@ def test_contact_command_writes_fields_summary_and_tables(tmp_path, capsys):
         assert total == pytest.approx(1.0, abs=1e-9)
         assert c["normal_fraction"] > 0.9 and c["section_fraction"] > 0.9
         assert c["local_fraction"] < 0.5
-    assert classes[2]["torsion_fraction"] > 0.5 * classes[2]["section_fraction"]
+    assert classes[1]["torsion_fraction"] > 0.5 * classes[1]["section_fraction"]
     assert classes[0]["torsion_fraction"] < 0.5 * classes[0]["section_fraction"]
     for f, c in zip(freqs, LOADED_CLASSES, strict=True):
         assert f"{f:.3f} Hz {c}" in text

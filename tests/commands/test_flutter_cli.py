@@ -104,7 +104,7 @@ def test_preset_wing_flutter_runs_end_to_end(tmp_path, capsys):
 
 def test_preset_touching_base_state_gives_stiffer_modes(tmp_path, capsys):
     """--base-state touching: every overlap point closed, a stiffer first mode than the loaded
-    state (at e = 1000 mm 7.198 against 5.833 Hz, measured with telewing contact)."""
+    state (at e = 1000 mm 9.173 against 8.852 Hz, measured with telewing contact)."""
     from telewing.cli import main
 
     freqs = {}
@@ -119,8 +119,8 @@ def test_preset_touching_base_state_gives_stiffer_modes(tmp_path, capsys):
         assert f"contact reference ({state} base state" in json.dumps(record)
         line = next(t for t in text.splitlines() if "frequencies" in t)
         freqs[state] = float(line.split("frequencies ")[1].split(" Hz")[0])
-    assert freqs["touching"] == pytest.approx(7.198, abs=0.006)
-    assert freqs["loaded"] == pytest.approx(5.833, abs=0.006)
+    assert freqs["touching"] == pytest.approx(9.173, abs=0.006)
+    assert freqs["loaded"] == pytest.approx(8.852, abs=0.006)
 
 
 def test_preset_extension_out_of_range_is_a_clear_error(tmp_path, capsys):

@@ -34,9 +34,9 @@ def test_identify_command_writes_all_outputs(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "iteration 3/3: best F" in text and "correlation:" in text
     # the reference modes about the loaded base state (default), with their classes: the
-    # coarse wing's 5.833 / 47.082 / 56.050 Hz at e = 1000 mm (telewing contact)
+    # calibrated coarse wing: 8.852 / 54.673 / 59.501 Hz at e = 1000 mm (telewing contact)
     assert "reference modes (loaded base state: contact state of the static 1 Pa" in text
-    assert "5.833 Hz bending, 47.082 Hz bending, 56.050 Hz torsion" in text
+    assert "8.852 Hz bending, 54.673 Hz torsion, 59.501 Hz bending" in text
     for name in FILES:
         assert (out / name).stat().st_size > 0, name
     assert not list(out.glob(".*.tmp"))  # atomic writes leave no temporaries
@@ -54,10 +54,10 @@ def test_identify_command_writes_all_outputs(tmp_path, capsys):
     assert corr["modal_base_state"] == "loaded"
     assert "reference linearised about the loaded state" in corr["modal_base_state_definition"]
     # the first 3 out-of-plane wing modes of each model are compared: the reference's are its
-    # modes 1-3 (bending, bending, torsion)
+    # modes 1-3 (bending, torsion, bending on the calibrated wing)
     assert corr["mode_selection"] == "out-of-plane"
     assert corr["reference_modes"] == [1, 2, 3]
-    assert corr["reference_classes"] == ["bending", "bending", "torsion"]
+    assert corr["reference_classes"] == ["bending", "torsion", "bending"]
     assert corr["equivalent_modes"] == sorted(corr["equivalent_modes"])
     assert set(corr["equivalent_classes"]) <= {"bending", "torsion"}
     assert sorted(p["reference_mode"] for p in corr["pairs"]) == [1, 2, 3]

@@ -64,7 +64,9 @@ def test_the_midplane_guide_removes_the_inplane_mode_and_keeps_torsion(wing_mesh
     static = reference_static(reference)
     guided = reference_modes(reference, 8, static)
     guided_classes = _classes(reference, guided)
-    assert all(c in OUT_OF_PLANE for c in guided_classes.classes[:6]), guided_classes.classes
+    # the first modes are out-of-plane wing modes (skin panel modes follow), none in-plane
+    assert all(c in OUT_OF_PLANE for c in guided_classes.classes[:5]), guided_classes.classes
+    assert "in-plane" not in guided_classes.classes, guided_classes.classes
 
     tie = build_reference_model(wing_mesh.at_extension(1.0),
                                 SupportSettings(chordwise_limiter="relative"))
@@ -72,11 +74,11 @@ def test_the_midplane_guide_removes_the_inplane_mode_and_keeps_torsion(wing_mesh
     tie_classes = _classes(tie, tie_modes)
     inplane = [tie_modes.frequencies_hz[i] for i, c in enumerate(tie_classes.classes)
                if c == "in-plane"]
-    assert inplane and 5.0 < inplane[0] < 25.0  # the yaw mode, near 13 Hz on the defaults
+    assert inplane and 5.0 < inplane[0] < 25.0  # the yaw mode, 16.5 Hz on the defaults
     # bending and torsion barely move: the guide acts where their chordwise motion is zero;
     # in the loaded state the twist axis inside the fuselage is not exactly on Z = 0, and
-    # torsion rises a little (measured on the coarse defaults: bending +0.2 %, torsion +1.0 %;
-    # touching state +0.08 %; docs/contact.md)
+    # torsion rises a little (measured on the calibrated coarse defaults: bending +0.05 %,
+    # torsion +0.18 %; before the calibration +0.2 % / +1.0 %; touching state 0; docs/contact.md)
     for kind, rel in (("bending", 0.005), ("torsion", 0.015)):
         assert _first(guided_classes, guided, kind) == pytest.approx(
             _first(tie_classes, tie_modes, kind), rel=rel)

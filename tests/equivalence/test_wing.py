@@ -192,10 +192,10 @@ def test_correlation_outputs(reference, fitness):
 
 def test_the_cosine_cannot_tell_the_open_interface_from_the_touching_one(reference):
     """Evidence for issue 5's unmet correlation bounds (docs/equivalence.md): the 1 Pa contact
-    solution (85 % of the overlap open) and the bilateral touching-state solution (the state
-    the modes are taken about) have the same shape to 2e-5 in SPEC's fitness, while the open
-    interface makes the focus region 1.5 times as flexible. A static cosine fitness therefore
-    cannot fix the rods' stiffness, whichever of the two states is the target."""
+    solution (most of the overlap open) and the bilateral touching-state solution have the same
+    shape to 1e-6 in the article's fitness, while the open interface makes the focus region
+    7 % more flexible (50 % with the section before the calibration). A static cosine fitness
+    therefore cannot fix the rods' stiffness, whichever of the two states is the target."""
     from telewing.contact.solve import contact_reduction
     from telewing.fem.static import solve_static
 
@@ -208,27 +208,23 @@ def test_the_cosine_cannot_tell_the_open_interface_from_the_touching_one(referen
     out = focus_dofs(ref.dofmap, ref.model.mesh.node_sets["focus"])
     a, b = u_contact[out], u_touching[out]
     cosine = a @ b / (np.linalg.norm(a) * np.linalg.norm(b))
-    assert cosine > 0.99997  # measured 0.999982
-    # measured 1.491 with the relative_guide chordwise limiter (the default; 1.501 with the
-    # relative tie alone)
-    assert np.linalg.norm(a) / np.linalg.norm(b) == pytest.approx(1.491, abs=0.01)
+    assert cosine > 0.99999  # measured 0.9999990 (calibrated defaults)
+    # measured 1.0712 on the calibrated defaults (1.491 before the calibration)
+    assert np.linalg.norm(a) / np.linalg.norm(b) == pytest.approx(1.071, abs=0.01)
 
 
 def test_default_identification_and_the_bounds_that_hold(reference, fitness):
     """`telewing identify`'s default run (50 x 50, seed 0) on the coarse wing, with the defaults
     of the relative_guide chordwise limiter and the loaded modal base state: reference modes
     about the contact state of the 1 Pa solution, the first 4 out-of-plane wing modes of each
-    model correlated (here modes 1-4 of both: 5.833 / 47.082 / 56.050 / 104.213 Hz bending,
-    bending, torsion, bending against 5.366 / 46.959 / 51.378 / 108.493 Hz, measured).
-    Issue 5's bounds, and which of them hold (recomputed for these defaults; docs/equivalence.md
-    gives the evidence of the earlier touching-state run):
-    - fitness >= 0.99: holds (0.99999998; E = 184,834 MPa, h = 1 mm, alpha = 6.42);
-    - paired MAC >= 0.99: holds for modes 1 and 4, bending modes (MAC 0.99999 / 0.996); modes
-      2 and 3 mix (MAC 0.81 / 0.88): the second bending and the first torsion, which the
-      inclined rods couple where frictionless contact lets the parts slide;
-    - frequencies within 2 %: holds for mode 2 only (-0.26 %); mode 1 is 8.0 % low, mode 3
-      8.3 % low, mode 4 4.1 % high (with the touching state, mode 1 was 25 % low: the 1 Pa
-      state the rods are fitted to is 1.5 times as flexible as the touching state)."""
+    model correlated, on the calibrated wing (docs/calibration.md): modes 1-4 of both,
+    8.852 / 54.673 / 59.501 / 127.048 Hz bending, torsion, bending, bending against
+    8.613 / 53.616 / 59.270 / 126.797 Hz, measured. The accuracy bounds and which hold
+    (measured; docs/equivalence.md):
+    - fitness >= 0.99: holds (0.999999995; E = 83,382 MPa, h = 0.91 mm, alpha = 5.09);
+    - frequencies within 1 %: modes 3 and 4 (-0.39 %, -0.20 %); mode 1 -2.7 %, mode 2 -1.9 %;
+    - paired MAC >= 0.99: mode 1 (0.99998); modes 2-4 0.930 / 0.954 / 0.986;
+    - static error 6.0 % of the largest focus displacement (bound 3 %)."""
     from telewing.modal.classes import wing_mode_classes
 
     ref, u = reference
@@ -242,19 +238,20 @@ def test_default_identification_and_the_bounds_that_hold(reference, fitness):
                                                    ref_modes.phi),
                      eq_classes=wing_mode_classes(ref.model.mesh, eq.dofmap, eq.m,
                                                   eq_modes.phi))
-    assert corr.reference_classes == ("bending", "bending", "torsion", "bending")
+    assert corr.reference_classes == ("bending", "torsion", "bending", "bending")
     err = corr.modal.relative_error
     mac = corr.modal.pairing.paired_mac
-    assert mac[0] >= 0.99 and mac[3] >= 0.99
-    assert abs(err[1]) < 0.02
-    assert -0.10 < err[0] < -0.06  # softer: fitted to the open, more flexible 1 Pa state
+    assert mac[0] >= 0.99 and min(mac) > 0.9
+    assert abs(err[2]) < 0.01 and abs(err[3]) < 0.01
+    assert -0.04 < err[0] < -0.015 and -0.03 < err[1] < -0.01
+    assert corr.static.max_abs_error < 0.07
 
 
 def test_correlation_pairs_the_out_of_plane_wing_modes(reference):
     """With both models' mode classes the correlation compares the first n out-of-plane wing
     modes (bending, torsion) of each model, skipping the others, and records which ones. With
-    the published rods (soft: E = 7413 MPa) the equivalent model's modes 2 and 5 (32.9 and
-    94.3 Hz) are actuator-local: the middle part moving on its rods."""
+    the published rods (soft: E = 7413 MPa) the equivalent model's mode 4 (62.5 Hz, calibrated
+    wing) is actuator-local: the middle part moving on its rods."""
     from telewing.equivalence.correlation import mac_matrix
     from telewing.modal.classes import wing_mode_classes
 
@@ -267,25 +264,25 @@ def test_correlation_pairs_the_out_of_plane_wing_modes(reference):
     assert abs(eq.m - ref.m).max() == 0.0  # massless rods: the reference's mass matrix
     eq_modes = equivalent_modes(eq, n_computed)
     eq_classes = wing_mode_classes(ref.model.mesh, eq.dofmap, eq.m, eq_modes.phi)
-    assert eq_classes.classes[1] == eq_classes.classes[4] == "actuator-local"
+    assert eq_classes.classes[3] == "actuator-local"
     oop_eq = eq_classes.out_of_plane
-    assert list(oop_eq[:n]) == [0, 2, 3, 5]
+    assert list(oop_eq[:n]) == [0, 1, 2, 4]
     assert list(ref_classes.out_of_plane[:n]) == [0, 1, 2, 3]
 
     corr = correlate(ref, u, ref_modes, eq, n, eq_modes=eq_modes, ref_classes=ref_classes,
                      eq_classes=eq_classes)
     assert corr.selection == "out-of-plane"
     np.testing.assert_array_equal(corr.reference_mode_index, [0, 1, 2, 3])
-    np.testing.assert_array_equal(corr.equivalent_mode_index, [0, 2, 3, 5])
-    assert corr.reference_classes == ("bending", "bending", "torsion", "bending")
-    assert corr.equivalent_classes == tuple(eq_classes.classes[i] for i in (0, 2, 3, 5))
-    np.testing.assert_allclose(corr.equivalent_hz, eq_modes.frequencies_hz[[0, 2, 3, 5]])
+    np.testing.assert_array_equal(corr.equivalent_mode_index, [0, 1, 2, 4])
+    assert corr.reference_classes == ("bending", "torsion", "bending", "bending")
+    assert corr.equivalent_classes == tuple(eq_classes.classes[i] for i in (0, 1, 2, 4))
+    np.testing.assert_allclose(corr.equivalent_hz, eq_modes.frequencies_hz[[0, 1, 2, 4]])
     common = ref.dofmap.dofs(np.arange(ref.dofmap.index.shape[0]), (0, 1, 2))
-    expected = mac_matrix(ref_modes.phi[common][:, :n], eq_modes.phi[common][:, [0, 2, 3, 5]])
+    expected = mac_matrix(ref_modes.phi[common][:, :n], eq_modes.phi[common][:, [0, 1, 2, 4]])
     np.testing.assert_allclose(corr.modal.mac, expected, rtol=1e-12, atol=1e-15)
     pairs = corr.pairs()
     assert [p["reference_mode"] for p in pairs] == [1, 2, 3, 4]
-    assert sorted(p["equivalent_mode"] for p in pairs) == [1, 3, 4, 6]
+    assert sorted(p["equivalent_mode"] for p in pairs) == [1, 2, 3, 5]
     for p, i, j in zip(pairs, corr.modal.pairing.reference_modes,
                        corr.modal.pairing.equivalent_modes, strict=True):
         assert p["equivalent_class"] == corr.equivalent_classes[j]
@@ -302,9 +299,10 @@ def test_correlation_pairs_the_out_of_plane_wing_modes(reference):
                                                            eq_modes.phi[common][:, :n]))
     assert [p["equivalent_class"] for p in plain.pairs()] == [None] * n
 
-    with pytest.raises(ValueError, match="out-of-plane wing modes asked, the equivalent model "
-                                         "has 6 among its 8 modes"):
-        correlate(ref, u, ref_modes, eq, 7, eq_modes=eq_modes, ref_classes=ref_classes,
+    # the reference's modes 6-8 are skin panel modes: 5 out-of-plane wing modes among 8
+    with pytest.raises(ValueError, match="6 out-of-plane wing modes asked, the reference model "
+                                         "has 5 among its 8 modes"):
+        correlate(ref, u, ref_modes, eq, 6, eq_modes=eq_modes, ref_classes=ref_classes,
                   eq_classes=eq_classes)
     with pytest.raises(ValueError, match="eq_classes given without the eq_modes"):
         correlate(ref, u, ref_modes, eq, n, ref_classes=ref_classes, eq_classes=eq_classes)

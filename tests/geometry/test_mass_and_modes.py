@@ -8,7 +8,23 @@ from telewing.fem.constraints import build_reduction, fix, tie_nodes_to_faces
 from telewing.fem.dofs import build_dof_map
 from telewing.fem.modal import solve_modes
 
-from .test_wing_mesh import SPAN, XA0, XA1, ZMAX, ZMIN, arc, integral, z_upper
+from .test_wing_mesh import (
+    SPAN,
+    T_RIB,
+    T_SKIN,
+    T_SPAR,
+    WIDTH,
+    XA0,
+    XA1,
+    XS0,
+    XS1,
+    ZMAX,
+    ZMIN,
+    _G,
+    arc,
+    integral,
+    z_upper,
+)
 
 
 def test_mass_against_areas_times_thickness_times_density(coarse_wing):
@@ -16,19 +32,20 @@ def test_mass_against_areas_times_thickness_times_density(coarse_wing):
     model = coarse_wing.at_extension(1.0)
     dm = build_dof_map(model.mesh)
     _, m = assemble(model.mesh, dm)
-    rho_al, rho_st = 2800.0, 7850.0
-    skins = 2 * arc(0.0, 1.0) * SPAN * 0.002
-    spars = 2 * (z_upper(0.15) + z_upper(0.65)) * SPAN * 0.003
+    rho_al, rho_act = 2800.0, _G.actuator_material.density_kgm3
+    skins = 2 * arc(0.0, 1.0) * SPAN * T_SKIN
+    spars = 2 * (z_upper(XS0) + z_upper(XS1)) * SPAN * T_SPAR
     section = integral(lambda x: 2 * z_upper(x), 0.0, 1.0)
     cutout = integral(lambda x: 2 * z_upper(x), XA0, XA1)
-    ribs = (13 * section - 9 * cutout) * 0.002
+    ribs = (13 * section - 9 * cutout) * T_RIB
     actuator = 2.0 * (integral(lambda x: z_upper(x) - ZMAX, XA0, XA1)
-                      + integral(lambda x: z_upper(x) + ZMIN, XA0, XA1)) + 0.06 * 0.03 * 2.0
-    estimate = rho_al * (skins + spars + ribs) + rho_st * actuator
+                      + integral(lambda x: z_upper(x) + ZMIN, XA0, XA1)) \
+        + WIDTH * (ZMAX - ZMIN) * 2.0
+    estimate = rho_al * (skins + spars + ribs) + rho_act * actuator
     for c in range(3):
         u = np.zeros(dm.n_dofs)
         u[dm.index[:, c]] = 1.0
-        assert u @ (m @ u) == pytest.approx(estimate, rel=0.01)  # measured 157.45 kg
+        assert u @ (m @ u) == pytest.approx(estimate, rel=0.01)  # measured 127.56 kg
 
 
 def _bonded_modes(wing, extension_m, n_modes=4):

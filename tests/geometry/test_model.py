@@ -75,10 +75,12 @@ def test_named_sets_are_where_the_spec_puts_them(coarse_wing):
     np.testing.assert_allclose(xyz[sets["spanwise_lock"], 1], model.wing_offset_m)
     assert np.all(np.isin(sets["spanwise_lock"],
                           np.union1d(sets["actuator_upper"], sets["actuator_lower"])))
-    for name, z, normal in (("contact_upper_wing", 0.015, -1),
-                            ("contact_upper_middle", 0.015, 1),
-                            ("contact_lower_middle", -0.015, -1),
-                            ("contact_lower_wing", -0.015, 1)):
+    z_max = coarse_wing.settings.geometry.middle_part_z_max_m
+    z_min = coarse_wing.settings.geometry.middle_part_z_min_m
+    for name, z, normal in (("contact_upper_wing", z_max, -1),
+                            ("contact_upper_middle", z_max, 1),
+                            ("contact_lower_middle", z_min, -1),
+                            ("contact_lower_wing", z_min, 1)):
         np.testing.assert_allclose(xyz[fs[name].nodes, 2], z, atol=1e-12)
         assert np.abs(fs[name].quad_normals - [0, 0, normal]).max() < 1e-12
     assert np.abs(fs["inner_end_upper"].quad_normals - [0, -1, 0]).max() < 1e-12

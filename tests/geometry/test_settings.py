@@ -19,15 +19,19 @@ from telewing.geometry.settings import (
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "geometry.md"
 
 
-def test_defaults_are_the_spec_case():
+def test_defaults_are_the_calibrated_case():
+    """The article's dimensions and the calibrated values (docs/calibration.md)."""
     g = GeometrySettings()
     assert (g.naca_designation, g.chord_m, g.span_m) == ("0012", 1.0, 3.0)
     assert g.segments_m == {"internal": (0.0, 1.0), "telescopic": (1.0, 2.0),
                             "external": (2.0, 3.0)}
-    assert g.actuator_x_range_m == pytest.approx((0.27, 0.33))
-    assert (g.middle_part_z_min_m, g.middle_part_z_max_m) == (-0.015, 0.015)
-    assert g.skin_material.youngs_modulus_pa == 71e9 and g.actuator_material.density_kgm3 == 7850
-    assert (g.skin_thickness_m, g.spar_thickness_m, g.rib_thickness_m) == (0.002, 0.003, 0.002)
+    assert g.actuator_x_range_m == pytest.approx((0.234, 0.306))
+    assert (g.front_spar_x_over_c, g.rear_spar_x_over_c) == (0.11, 0.46)
+    assert (g.middle_part_z_min_m, g.middle_part_z_max_m) == (-0.0315, 0.0315)
+    assert g.skin_material.youngs_modulus_pa == 71e9 and g.actuator_material.density_kgm3 == 4430
+    assert g.actuator_material.name == "titanium"
+    assert (g.skin_thickness_m, g.spar_thickness_m, g.rib_thickness_m) == (0.0024, 0.0039,
+                                                                             0.0013)
 
 
 @pytest.mark.parametrize("e_mm, overlap_mm", [(1000, 2000), (1500, 1500), (2000, 1000)])
@@ -46,7 +50,7 @@ def test_overlap_length(e_mm, overlap_mm):
         ({"spar_thickness_m": 0.0}, r"spar_thickness_m"),
         ({"rib_thickness_m": 0.05}, r"rib_thickness_m"),
         ({"front_spar_x_over_c": 0.7}, r"front_spar_x_over_c"),
-        ({"actuator_x_center_over_c": 0.16}, r"must lie strictly between the spars"),
+        ({"actuator_x_center_over_c": 0.12}, r"must lie strictly between the spars"),
         ({"actuator_width_m": 0.0}, r"actuator_width_m"),
         ({"extension_max_m": 3.5}, r"extension_max_m"),
         ({"extension_min_m": 2.5}, r"extension_min_m"),

@@ -4,11 +4,17 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from telewing.geometry import build_wing_mesh, preset
+from telewing.geometry import GeometrySettings, build_wing_mesh, preset
 from telewing.geometry.quality import mesh_quality
 
+# the article's section and span; the calibrated positions and thicknesses (docs/calibration.md)
 C, SPAN, T = 1.0, 3.0, 0.12
-XA0, XA1, ZMIN, ZMAX = 0.27, 0.33, -0.015, 0.015
+_G = GeometrySettings()
+XA0, XA1 = _G.actuator_x_range_m
+ZMIN, ZMAX = _G.middle_part_z_min_m, _G.middle_part_z_max_m
+XS0, XS1 = _G.front_spar_x_over_c * C, _G.rear_spar_x_over_c * C
+T_SKIN, T_SPAR, T_RIB = _G.skin_thickness_m, _G.spar_thickness_m, _G.rib_thickness_m
+WIDTH = _G.actuator_width_m
 
 
 def z_upper(x):
@@ -85,8 +91,8 @@ def test_shell_areas_against_analytic(coarse_wing):
     skin = arc(0.0, C) * SPAN
     assert area(mesh, "upper_skin") == pytest.approx(skin, rel=0.01)
     assert area(mesh, "lower_skin") == pytest.approx(skin, rel=0.01)
-    assert area(mesh, "front_spar") == pytest.approx(2 * z_upper(0.15) * SPAN, rel=0.01)
-    assert area(mesh, "rear_spar") == pytest.approx(2 * z_upper(0.65) * SPAN, rel=0.01)
+    assert area(mesh, "front_spar") == pytest.approx(2 * z_upper(XS0) * SPAN, rel=0.01)
+    assert area(mesh, "rear_spar") == pytest.approx(2 * z_upper(XS1) * SPAN, rel=0.01)
     section = integral(lambda x: 2 * z_upper(x), 0.0, C)
     cutout = integral(lambda x: 2 * z_upper(x), XA0, XA1)
     n_ribs, n_cut = 13, 9  # y = 0, 0.25, ..., 3.0; cut out for y <= 2.0
@@ -99,7 +105,8 @@ def test_actuator_volumes_against_analytic(coarse_wing):
     v_low = 2.0 * integral(lambda x: ZMIN + z_upper(x), XA0, XA1)
     assert hex_volume(mesh, "actuator_upper") == pytest.approx(v_up, rel=0.01)
     assert hex_volume(mesh, "actuator_lower") == pytest.approx(v_low, rel=0.01)
-    assert hex_volume(mesh, "actuator_middle") == pytest.approx(0.06 * 0.03 * 2.0, rel=1e-9)
+    assert hex_volume(mesh, "actuator_middle") == pytest.approx(WIDTH * (ZMAX - ZMIN) * 2.0,
+                                                                 rel=1e-9)
 
 
 def test_shell_nodes_lie_on_the_mid_surface(coarse_wing):

@@ -93,3 +93,24 @@ def test_mixed_bending_torsion_is_classed_by_its_larger_share():
 def test_shape_mismatch_is_an_error():
     with pytest.raises(ValueError, match="mode shapes must have shape"):
         classify_modes(np.zeros((5, 2)), M, DOFS, NODES, np.arange(N_WING), np.arange(3))
+
+
+def test_span_strips_group_rows_and_unstructured_nodes():
+    from telewing.modal.classes import span_strips
+
+    y = np.array([0.0, 0.0, 0.015, 0.021, 0.05, 0.05, 0.3])
+    np.testing.assert_array_equal(span_strips(y, 0.02), [0, 0, 0, 1, 2, 2, 3])
+
+
+def test_torsion_is_found_on_nodes_without_common_spanwise_rows():
+    """Unstructured skins (paper preset): every node at its own span position."""
+    rng = np.random.default_rng(0)
+    y = WING[:, 1] + rng.uniform(-0.004, 0.004, N_WING)
+    nodes = NODES.copy()
+    nodes[:N_WING, 1] = y
+    x = WING[:, 0]
+    shapes = [_field(2, (x - 0.5) * y / 3.0), _field(2, (y / 3.0) ** 2)]
+    phi = np.column_stack([_mode(u) for u in shapes])
+    c = classify_modes(phi, M, DOFS, nodes, np.arange(N_WING), np.arange(N_WING, len(nodes)))
+    assert c.classes == ("torsion", "bending")
+    assert c.torsion[0] > 0.9 and c.torsion[1] < 0.01

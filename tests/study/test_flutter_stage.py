@@ -65,10 +65,10 @@ def test_given_rod_parameters_skip_the_swarm_and_are_correlated():
     out = focus_dofs(eq.dofmap, wing.at_extension(1.0).mesh.node_sets["focus"])
     a, b = ref.u_m[out], equivalent_static(eq)[out]
     assert res.fitness == pytest.approx(a @ b / np.linalg.norm(a) / np.linalg.norm(b), abs=1e-12)
-    # F at these parameters, recomputed for the current defaults (relative_guide chordwise
-    # limiter, spar webs with a mid-height node): 0.9999998897 (0.9999998074, the swarm's value
-    # at these parameters, with the relative tie and the earlier mesh)
-    assert res.fitness == pytest.approx(0.9999998897, abs=2e-9)
+    # F at these parameters, recomputed for the current defaults (the calibrated wing,
+    # relative_guide chordwise limiter): 0.9999993818 (0.9999998074, the swarm's value at
+    # these parameters, with the section before the calibration and the relative tie)
+    assert res.fitness == pytest.approx(0.9999993818, abs=2e-9)
     assert res.history_best.tolist() == [res.fitness]
 
 

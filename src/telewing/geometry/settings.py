@@ -23,7 +23,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..fem.materials import ALUMINIUM, STEEL, IsotropicMaterial
+from ..fem.materials import ALUMINIUM, TITANIUM, IsotropicMaterial
 from .naca import NacaAirfoil
 
 #: Shell meshing of a part family: recombined quadrilaterals (structured where the patch is
@@ -137,7 +137,8 @@ class CombinationError(ValueError):
 class GeometrySettings:
     """Dimensions, positions, thicknesses and materials of the telescopic wing (SI units).
 
-    The defaults are the case study of SPEC section 2. Derived segment bounds (wing-local y):
+    The defaults are the case study of docs/geometry.md, calibrated against the published
+    reference model (docs/calibration.md). Derived segment bounds (wing-local y):
     internal [0, span - extension_max], telescopic [span - extension_max, span - extension_min],
     external [span - extension_min, span] (always outside the fuselage).
 
@@ -164,22 +165,22 @@ class GeometrySettings:
     extension_max_m: float = setting(
         2.0, "m", "Largest extension length e (fully extended).", 0.0, None, low_open=True)
     front_spar_x_over_c: float = setting(
-        0.15, "-", "Front spar web position as a fraction of chord.", 0.0, 1.0, True, True)
+        0.11, "-", "Front spar web position as a fraction of chord.", 0.0, 1.0, True, True)
     rear_spar_x_over_c: float = setting(
-        0.65, "-", "Rear spar web position as a fraction of chord.", 0.0, 1.0, True, True)
+        0.46, "-", "Rear spar web position as a fraction of chord.", 0.0, 1.0, True, True)
     rib_pitch_m: float = setting(
         0.25, "m", "Rib spacing; ribs at y = 0, pitch, 2 pitch, ... and at the tip.",
         0.0, None, low_open=True)
     actuator_x_center_over_c: float = setting(
-        0.30, "-", "Chordwise centre of the actuator stack as a fraction of chord.",
+        0.27, "-", "Chordwise centre of the actuator stack as a fraction of chord.",
         0.0, 1.0, True, True)
     actuator_width_m: float = setting(
-        0.06, "m", "Chordwise width of the three actuator parts.", 0.0, None, low_open=True)
+        0.072, "m", "Chordwise width of the three actuator parts.", 0.0, None, low_open=True)
     middle_part_z_min_m: float = setting(
-        -0.015, "m", "Lower face of the middle actuator part (the lower contact plane).",
+        -0.0315, "m", "Lower face of the middle actuator part (the lower contact plane).",
         allowed="above the lower surface + skin thickness")
     middle_part_z_max_m: float = setting(
-        0.015, "m", "Upper face of the middle actuator part (the upper contact plane).",
+        0.0315, "m", "Upper face of the middle actuator part (the upper contact plane).",
         allowed="below the upper surface - skin thickness")
     actuator_length_m: float = setting(
         2.0, "m", "Length of the upper and lower actuator parts, wing-local y in [0, length].",
@@ -187,11 +188,11 @@ class GeometrySettings:
     middle_part_length_m: float = setting(
         2.0, "m", "Length of the middle actuator part, fixed at global Y in [-length, 0].",
         0.0, None, low_open=True)
-    skin_thickness_m: float = setting(0.002, "m", "Upper and lower skin thickness.",
+    skin_thickness_m: float = setting(0.0024, "m", "Upper and lower skin thickness.",
                                       0.0, None, low_open=True)
-    spar_thickness_m: float = setting(0.003, "m", "Front and rear spar web thickness.",
+    spar_thickness_m: float = setting(0.0039, "m", "Front and rear spar web thickness.",
                                       0.0, None, low_open=True)
-    rib_thickness_m: float = setting(0.002, "m", "Rib thickness.", 0.0, None, low_open=True)
+    rib_thickness_m: float = setting(0.0013, "m", "Rib thickness.", 0.0, None, low_open=True)
     skin_material: IsotropicMaterial = setting(
         ALUMINIUM, _MATERIAL_UNITS, "Skin material (aluminium alloy).", allowed=_MATERIAL_RANGE)
     spar_material: IsotropicMaterial = setting(
@@ -199,7 +200,7 @@ class GeometrySettings:
     rib_material: IsotropicMaterial = setting(
         ALUMINIUM, _MATERIAL_UNITS, "Rib material.", allowed=_MATERIAL_RANGE)
     actuator_material: IsotropicMaterial = setting(
-        STEEL, _MATERIAL_UNITS, "Material of the three actuator parts (steel).",
+        TITANIUM, _MATERIAL_UNITS, "Material of the three actuator parts (titanium alloy).",
         allowed=_MATERIAL_RANGE)
 
     def __post_init__(self) -> None:

@@ -19,7 +19,7 @@ Construction (OpenCASCADE kernel, wing-local coordinates, metres):
    leading-edge cell and the next is the front spar web, and so on. Air cells are removed, and so
    is the middle slot, which the separately meshed middle part fills.
 4. Skins, spar webs and the actuator parts are transfinite (structured quadrilaterals and
-   hexahedra); ribs are quad-dominant (Frontal-Delaunay for quads, Blossom recombination) or
+   hexahedra); ribs are quad-dominant (Frontal-Delaunay for quads, simple recombination) or
    triangles. With ``skin_elements = "tri"`` the skin patches are triangulated except the strips
    joined to the actuator parts, which stay structured.
 5. The middle part is a transfinite box in its own gmsh model, with its own sizes: its contact
@@ -28,10 +28,7 @@ Construction (OpenCASCADE kernel, wing-local coordinates, metres):
 References: C. Geuzaine and J.-F. Remacle, "Gmsh: a 3-D finite element mesh generator with
 built-in pre- and post-processing facilities", Int. J. Numer. Meth. Engng 79(11), 2009;
 W. J. Gordon and C. A. Hall, "Construction of curvilinear co-ordinate systems and applications
-to mesh generation", Int. J. Numer. Meth. Engng 7(4), 1973 (transfinite interpolation);
-J.-F. Remacle et al., "Blossom-Quad: a non-uniform quadrilateral mesh generator using a
-minimum-cost perfect-matching algorithm", Int. J. Numer. Meth. Engng 89(9), 2012
-(recombination).
+to mesh generation", Int. J. Numer. Meth. Engng 7(4), 1973 (transfinite interpolation).
 
 gmsh is initialised and finalised inside :func:`mesh_parts`; nothing outside this module calls
 it.
@@ -103,7 +100,10 @@ def mesh_parts(settings: WingSettings, layout: WingLayout | None = None):
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.NumThreads", settings.mesh.gmsh_threads)
         gmsh.option.setNumber("Mesh.RecombineAll", 0)
-        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)  # Blossom
+        # simple recombination: on the ribs (the only unstructured quad-dominant surfaces) it
+        # gives min scaled Jacobians 0.321 / 0.325 (coarse / medium) where Blossom gave
+        # 0.299 / 0.181 with the calibrated section (docs/geometry.md)
+        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 0)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeMax", settings.mesh.shell_element_size_m)
         gmsh.option.setNumber("Mesh.RandomSeed", 1)

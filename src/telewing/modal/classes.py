@@ -12,8 +12,9 @@ Fractions reported for every mode:
 - ``local``: the DOFs of the part that stays in the fuselage (the middle actuator part), the
   rest being the wing (skins, spars, ribs and the actuator parts that move with it);
 - ``torsion``: of the wing's normal motion, the share carried by section rotation. The normal
-  displacement ``w`` of the wing's shell nodes is fitted, per spanwise station, by a heave and
-  a pitch about the station's mass centre, ``w = a(y) + b(y) (x - x_c(y))``, with the lumped
+  displacement ``w`` of the wing's shell nodes is fitted, per spanwise strip (nodes within
+  :data:`STRIP_WIDTH_M` in span), by a heave and a pitch about the strip's mass centre,
+  ``w = a(y) + b(y) (x - x_c(y))``, with the lumped
   translational masses as weights; ``torsion`` is the pitch part's share of ``sum m w^2`` and
   ``section`` the share of heave and pitch together (what the beam-like section motion
   explains; the rest deforms the section: skin panels, ribs).
@@ -37,8 +38,11 @@ from ..fem.mesh import Mesh
 #: Classes of :func:`classify_modes`; the first two are the out-of-plane wing modes.
 MODE_CLASSES = ("bending", "torsion", "in-plane", "actuator-local", "panel")
 OUT_OF_PLANE = ("bending", "torsion")
-#: Spanwise stations of the torsion fit: nodes within this distance of a station share it [m].
-STATION_TOL_M = 1e-6
+#: Width of the spanwise strips of the torsion fit [m]: nodes within this distance of a strip's
+#: first node (in span order) share it. Structured meshes (coarse, medium: spanwise spacing
+#: 20-40 mm) keep one node row per strip; unstructured triangular skins (paper) have no common
+#: rows and need strips that hold a few.
+STRIP_WIDTH_M = 0.02
 
 
 @dataclass(frozen=True)
@@ -153,8 +157,7 @@ def _section_shares(phi, m, dofmap, nodes_m, nodes, normal_axis, span_axis):
     w = phi[dofs]  # (n, n_modes)
     chord_axis = 3 - normal_axis - span_axis
     x = nodes_m[nodes, chord_axis]
-    station = np.round(nodes_m[nodes, span_axis] / STATION_TOL_M).astype(np.int64)
-    _, st = np.unique(station, return_inverse=True)
+    st = span_strips(nodes_m[nodes, span_axis], STRIP_WIDTH_M)
     n_st = int(st.max()) + 1
     m_st = np.bincount(st, mass, n_st)
     m_st = np.where(m_st > 0.0, m_st, 1.0)
@@ -199,3 +202,17 @@ def wing_mode_classes(mesh: Mesh, dofmap: DofMap, m: sp.spmatrix,
     sets = mesh.node_sets
     shell = np.unique(np.concatenate([sets[p] for p in WING_SHELL_SETS if p in sets]))
     return classify_modes(phi, m, dofmap, mesh.nodes_m, shell, sets[LOCAL_SET])
+
+
+def span_strips(y_m: np.ndarray, width_m: float) -> np.ndarray:
+    """Strip index (0, 1, ...) of every coordinate: in ascending order, a new strip starts at the
+    first value more than ``width_m`` beyond the current strip's first value, so equal values
+    always share a strip. ``y_m`` shape (n,) [m]; returns int ndarray, shape (n,)."""
+    values, inverse = np.unique(np.asarray(y_m, dtype=float), return_inverse=True)
+    strip = np.empty(values.size, dtype=np.int64)
+    k, start = 0, values[0] if values.size else 0.0
+    for i, v in enumerate(values):  # a loop over distinct span positions (at most ~10^5)
+        if v - start > width_m:
+            k, start = k + 1, v
+        strip[i] = k
+    return strip[inverse]

@@ -30,7 +30,7 @@ def test_static_reference_converges_and_satisfies_signorini(wing_mesh, extension
     sol = reference_static(ref)
     assert sol.converged and sol.history[-1][1] == 0
     # the solution says what the augmentation of the condensed solve did
-    assert sol.notes and "contact rows (stride" in sol.notes[0]
+    assert sol.notes and "K_0 augmented on" in sol.notes[0]
     scale = np.abs(sol.u).max()
     for st in sol.interfaces:
         assert 0.0 < st.closed.mean() < 1.0

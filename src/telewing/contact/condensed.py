@@ -301,7 +301,9 @@ def condense_contact(
             f"contact interfaces")
     b = g_r @ x0
     timings = {"reduction": t1 - t0, "factorization": t_fac, "compliance": t_comp}
-    note = f"K_0 augmented on {int(aug.sum())} of {aug.size} contact rows (stride {stride})"
+    how = (f"stride {stride}" if aug.sum() < aug.size else
+           f"every row: stride 1 or fewer than {AUGMENT_ALL_BELOW} slave nodes per interface")
+    note = f"K_0 augmented on {int(aug.sum())} of {aug.size} contact rows ({how})"
     if len(tried) > 1:
         note += " (" + ", ".join(f"stride {s_} left K_0 singular, correction {d:.1e}"
                                  for s_, d in tried[:-1]) + ")"

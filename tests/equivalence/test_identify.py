@@ -60,3 +60,24 @@ def test_small_swarm_identifies_the_rod_model_of_the_two_blocks(problem):
                                                                                  abs=1e-10)
     again = identify(lambda p: fm.fitness(p, u_ref), settings=PSOSettings(12, 10, seed=0))
     assert again.parameters == res.parameters and again.fitness == res.fitness
+
+
+def test_parameters_on_a_bound_of_the_search_box_are_reported():
+    """The paper swarm ended on E = 10 MPa and h = 1 mm (docs/equivalence.md): such a result is
+    the box's best point, and the identification says so with the bound."""
+    from telewing.equivalence.identify import bound_notes
+    from telewing.equivalence.rods import RodParameters
+
+    box = ParameterBounds()
+    inside = RodParameters(7412.85e6, 0.25e-3, 4.14)
+    assert bound_notes(inside, box) == ()
+    corner = RodParameters(1.0e7, 1.0e-3, 4.0593)
+    notes = bound_notes(corner, box)
+    assert len(notes) == 2
+    assert "E = 10 MPa lies on the lower bound of the search box (10 MPa)" in notes[0]
+    assert "h = 1 mm lies on the upper bound of the search box (1 mm)" in notes[1]
+    # E within 0.1 % of its log10 range of the bound counts (10^(0.005) = 1.0116 x 10 MPa)
+    near = RodParameters(1.0e7 * 10 ** 0.0049, 0.5e-3, 1.0)
+    notes = bound_notes(near, box)
+    assert len(notes) == 2 and "E = 10.11" in notes[0] and "alpha = 1 lies on the lower" in notes[1]
+    assert bound_notes(RodParameters(1.0e7 * 10 ** 0.006, 0.5e-3, 5.0), box) == ()

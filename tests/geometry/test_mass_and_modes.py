@@ -9,6 +9,7 @@ from telewing.fem.dofs import build_dof_map
 from telewing.fem.modal import solve_modes
 
 from .test_wing_mesh import (
+    _G,
     SPAN,
     T_RIB,
     T_SKIN,
@@ -20,7 +21,6 @@ from .test_wing_mesh import (
     XS1,
     ZMAX,
     ZMIN,
-    _G,
     arc,
     integral,
     z_upper,

@@ -251,3 +251,30 @@ def test_added_condition_computes_only_the_new_points(study, tmp_path):
            if not result.reused[f"point {k}"]]
     assert len(result.points) == N_POINTS + 3
     assert sorted(round(math.degrees(p.aoa_rad), 6) for p in new) == [7.0, 7.0, 7.0]
+
+
+def test_a_bound_warning_of_the_identification_reaches_every_flutter_point(study):
+    """When the swarm ends on a bound of the search box, every flutter point computed with
+    those rods carries the warning in summary.json, and the summary lists it once."""
+    import dataclasses
+
+    from telewing.equivalence.identify import bound_notes
+    from telewing.equivalence.rods import RodParameters
+    from telewing.io.study_files import summary_record
+    from telewing.study.stages import identification_settings
+
+    result = study["result"]
+    notes = bound_notes(RodParameters(1.0e7, 1.0e-3, 4.0),
+                        identification_settings(study["config"]).bounds)
+    assert len(notes) == 2
+    ident = dataclasses.replace(result.identification, notes=notes)
+    summary = summary_record(dataclasses.replace(result, identification=ident))
+    rows = summary["flutter"]
+    assert rows and all(r["warnings"][:2] == list(notes) for r in rows)
+    assert [w for w in summary["warnings"] if "bound of the search box" in w] == list(notes)
+    # this small run's own swarm (8 x 6): its notes are checked against its parameters
+    own = bound_notes(result.identification.parameters,
+                      identification_settings(study["config"]).bounds)
+    assert set(own) <= set(result.identification.notes)
+    plain = summary_record(result)
+    assert all(r["warnings"][:len(own)] == list(own) for r in plain["flutter"])

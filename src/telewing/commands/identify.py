@@ -166,6 +166,7 @@ def run(args) -> int:
         return _fail(error)
 
     from ..contact.reference import build_reference_model, reference_modes, reference_static
+    from ..equivalence.identify import bound_notes
     from ..equivalence.sensitivity import scan_gap_and_coefficient, scan_modulus
     from ..equivalence.wing import (
         build_equivalent_model,
@@ -206,6 +207,8 @@ def run(args) -> int:
     _say(f"identified E = {1e-6 * p.youngs_modulus_pa:.6g} MPa, h = {1e3 * p.gap_m:.4g} mm, "
          f"alpha = {p.length_coefficient:.4g}, F = {result.fitness:.9f} "
          f"({1e3 * result.timings_s['per_evaluation_s']:.2f} ms per evaluation)")
+    for note in bound_notes(p, settings.bounds):
+        _say(f"warning: {note}")
 
     eq = build_equivalent_model(model, p, ref.supports.settings, area_m2=settings.area_m2,
                                 wing_side_move=settings.wing_side_move)

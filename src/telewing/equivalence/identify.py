@@ -54,6 +54,49 @@ class ParameterBounds:
                 np.array([np.log10(e[1]), h[1], a[1]]))
 
 
+#: A parameter lies on a bound when it is within this share of its range of the bound (of the
+#: log10 range for E, the space the swarm searches).
+BOUND_TOLERANCE = 1e-3
+
+
+def bound_notes(parameters, bounds: ParameterBounds,
+                tolerance: float = BOUND_TOLERANCE) -> tuple[str, ...]:
+    """Warnings for identified parameters that lie on a bound of the search box.
+
+    A swarm that ends on a bound found the best point of the box, not necessarily an optimum:
+    the fitness may still rise beyond it (docs/equivalence.md).
+
+    Parameters
+    ----------
+    parameters : RodParameters
+        ``youngs_modulus_pa`` [Pa], ``gap_m`` [m], ``length_coefficient`` [-].
+    bounds : ParameterBounds
+    tolerance : float
+        Share of each range (log10 range for E) within which a value counts as on the bound.
+
+    Returns
+    -------
+    tuple of str
+        One message per parameter on a bound, in engineering units (MPa, mm); empty if none.
+    """
+    rows = (("E", np.log10(parameters.youngs_modulus_pa), np.log10(bounds.youngs_modulus_pa),
+             parameters.youngs_modulus_pa, bounds.youngs_modulus_pa, 1e-6, "MPa"),
+            ("h", parameters.gap_m, bounds.gap_m, parameters.gap_m, bounds.gap_m, 1e3, "mm"),
+            ("alpha", parameters.length_coefficient, bounds.length_coefficient,
+             parameters.length_coefficient, bounds.length_coefficient, 1.0, ""))
+    out = []
+    for name, x, (lo, hi), value, (vlo, vhi), scale, unit in rows:
+        span = hi - lo
+        for side, edge, vedge in (("lower", lo, vlo), ("upper", hi, vhi)):
+            if abs(x - edge) <= tolerance * span:
+                u = f" {unit}" if unit else ""
+                out.append(f"identification: {name} = {value * scale:.6g}{u} lies on the "
+                           f"{side} bound of the search box ({vedge * scale:.6g}{u}); the "
+                           f"fitness may rise beyond it, so the rods are the box's best, "
+                           f"not an optimum")
+    return tuple(out)
+
+
 def to_parameters(x: np.ndarray) -> np.ndarray:
     """Search points (n, 3) = (log10 E, h, alpha) -> parameters (n, 3) = (E [Pa], h, alpha)."""
     x = np.atleast_2d(np.asarray(x, dtype=float))

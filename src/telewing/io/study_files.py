@@ -141,6 +141,9 @@ def summary_record(result) -> dict:
     params = ident.parameters
     rows = [flutter_row(p, config, result.reused.get(f"point {k}", False))
             for p, k in zip(result.points, result.point_keys, strict=True)]
+    bound = [n for n in ident.notes if "bound of the search box" in n]
+    for r in rows:  # every flutter point uses those rods
+        r["warnings"] = bound + r["warnings"]
     warnings = list(ident.notes) + mach_warnings(rows)
     pairs = corr.pairs()
     mesh = result.wing.mesh

@@ -27,7 +27,7 @@ from ..contact.reference import (
     reference_modes,
     reference_static,
 )
-from ..equivalence.identify import ParameterBounds
+from ..equivalence.identify import ParameterBounds, bound_notes
 from ..equivalence.pso import PSOSettings
 from ..equivalence.rods import RodParameters
 from ..equivalence.wing import (
@@ -286,6 +286,8 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Con
     seconds = {"identification_s": t1 - t0, "correlation_s": t3 - t1, **swarm_s}
     fitness = float(corr.fitness if history is None else ident.fitness)
     history = np.array([fitness]) if history is None else history
+    if ic.method != "given":  # given parameters are the user's, not the swarm's
+        notes = bound_notes(params, identification_settings(config).bounds) + tuple(notes)
     return IdentificationStageResult(params, fitness, history, n_eval, corr, state, seconds,
                                      notes)
 

@@ -1,4 +1,5 @@
-"""Flutter stage at the SPEC size: 20 modes, 600 panels (40 x 15), 200 speeds, PK method.
+"""Flutter stage at the default size (docs/method.md §7): 20 modes, 600 panels (40 x 15),
+200 speeds, PK method.
 
 A synthetic cantilever-wing modal basis (clamped-free beam bending shapes times rigid chordwise
 heave and pitch, a 1 m chord, 2 m exposed span, NACA 0012) at 20 km, Mach 1 to 20. Prints the

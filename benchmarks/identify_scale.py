@@ -3,7 +3,8 @@ telescopic wing's rod parameters at a mesh preset (issue 5's performance benchma
 
 Stages timed: meshing, contact reference (assembly, static 1 Pa case), the fast path's one-time
 set-up (interface condensation; Woodbury inverse), the per-evaluation cost on a batch of random
-parameter sets over the SPEC box, and the full swarm. Prints the figures; writes nothing.
+parameter sets over the default search box (docs/method.md §5), and the full swarm. Prints the
+figures; writes nothing.
 
 Run:  python benchmarks/identify_scale.py [--preset coarse|medium|paper] [--population N]
       [--iterations N] [--update woodbury|schur] [--no-swarm]

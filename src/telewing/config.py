@@ -1,4 +1,4 @@
-"""Typed settings of every stage of the study, loaded from TOML and validated (SPEC section 9).
+"""Typed settings of every stage of the study, loaded from TOML and validated (docs/method.md §9).
 
 A study configuration is one TOML file with one table per stage::
 
@@ -165,7 +165,7 @@ class MeshConfig:
 
 @dataclass(frozen=True)
 class SupportConfig:
-    """Forms of the wing's supports (SPEC section 2; :class:`~telewing.contact.wing.
+    """Forms of the wing's supports (docs/method.md §2; :class:`~telewing.contact.wing.
     SupportSettings`)."""
 
     chordwise_limiter: str = study_setting(
@@ -190,7 +190,7 @@ class SupportConfig:
 
 @dataclass(frozen=True)
 class ReferenceConfig:
-    """The contact reference model at the smallest extension (SPEC section 3)."""
+    """The contact reference model at the smallest extension (docs/method.md §3)."""
 
     pressure_pa: float = study_setting(
         1.0, "Pa", "Uniform pressure on the lower skin, pushing up, of the static cases.",
@@ -212,10 +212,10 @@ IDENTIFICATION_METHODS = ("swarm", "given")
 
 @dataclass(frozen=True)
 class IdentificationConfig:
-    """Particle swarm identification of the rod parameters (SPEC section 5).
+    """Particle swarm identification of the rod parameters (docs/method.md §5).
 
-    E is searched on a log10 scale, h and alpha linearly; the swarm's velocities are clamped and
-    positions outside the box are put back on its boundary (see
+    E is searched on a log10 scale, h and alpha linearly; a coordinate that leaves the box is put
+    back on its boundary and that velocity component is set to zero (absorbing walls; see
     :mod:`telewing.equivalence.pso`).
     """
 
@@ -248,7 +248,8 @@ class IdentificationConfig:
         "of the response) or 'cosine_magnitude' (cosine times the norm ratio); "
         "docs/equivalence.md.", choices=tuple(MEASURES))
     method: str = study_setting(
-        "swarm", "-", "How (E, h, alpha) are obtained: 'swarm' identifies them (SPEC section 5); "
+        "swarm", "-", "How (E, h, alpha) are obtained: 'swarm' identifies them "
+        "(docs/method.md §5); "
         "'given' takes given_youngs_modulus, given_gap and given_length_coefficient (for "
         "example parameters identified on another mesh) and only correlates.",
         choices=IDENTIFICATION_METHODS)
@@ -276,7 +277,7 @@ class IdentificationConfig:
 
 @dataclass(frozen=True)
 class ModesConfig:
-    """Modal solutions of the reference and the equivalent models (SPEC section 6)."""
+    """Modal solutions of the reference and the equivalent models (docs/method.md §6)."""
 
     n_modes: int = study_setting(12, "-", "Modes computed per model (at least the flutter "
                                  "modes).", 1, 200)
@@ -294,7 +295,7 @@ class ModesConfig:
 
 @dataclass(frozen=True)
 class FlutterConfig:
-    """Aerodynamic panels, piston theory and the flutter solver (SPEC section 7)."""
+    """Aerodynamic panels, piston theory and the flutter solver (docs/method.md §7)."""
 
     n_modes: int = study_setting(10, "-", "Modes of the flutter equation (the first N).",
                                  1, 200)
@@ -362,7 +363,7 @@ def _check_sweep(name: str, values, lo: float, hi: float, unit: str, scale: floa
 
 @dataclass(frozen=True)
 class StudyConfig:
-    """Morph states and flight conditions of the study (SPEC section 8).
+    """Morph states and flight conditions of the study (docs/method.md §8).
 
     The flutter point at (reference altitude, reference angle of attack) is computed for every
     extension; the angle-of-attack sweep runs at the reference altitude and the altitude sweep

@@ -1,4 +1,4 @@
-"""Third-order piston theory: the linearised factor F against the full law (SPEC section 7)."""
+"""Third-order piston theory: the linearised factor F against the full law (docs/method.md §7)."""
 
 import warnings
 
@@ -22,7 +22,7 @@ AOA = np.deg2rad(4.0)
 
 
 def spec_factor(mach, g, a):
-    """SPEC section 7, both faces: F = 1 + (gamma+1)/2 M g' + (gamma+1)/4 M^2 (g'^2 + a0^2)."""
+    """docs/method.md §7, both faces: F = 1 + (gamma+1)/2 M g' + (gamma+1)/4 M^2 (g'^2 + a0^2)."""
     return 1 + (GAMMA + 1) / 2 * mach * g + (GAMMA + 1) / 4 * mach**2 * (g**2 + a**2)
 
 

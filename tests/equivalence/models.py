@@ -3,7 +3,7 @@
 ``two_layer_cantilever``: a lower bar (the "middle part", clamped at x = 0) and an upper bar (the
 "wing side") resting on it through a frictionless, non-matching interface; the upper bar is held
 by a mean-ux lock on its x = 0 face (an RBE3-like multipoint constraint) and a chordwise limiter
-(uy of its contact nodes tied to the lower bar's face), as in SPEC section 2, and loaded by a
+(uy of its contact nodes tied to the lower bar's face), as in docs/method.md §2, and loaded by a
 pressure on its top face that bends both bars.
 """
 

@@ -1,4 +1,4 @@
-"""MAC, one-to-one mode pairing, frequency errors and the static error map (SPEC section 6)."""
+"""MAC, one-to-one mode pairing, frequency errors and the static error map (docs/method.md §6)."""
 
 import numpy as np
 import pytest

@@ -141,7 +141,7 @@ def test_too_thin_interface_layer_is_an_error_and_singular_rod_sets_are_nan(path
 
 
 def test_two_interfaces_with_opposite_normals_sandwich():
-    """A middle bar between an upper and a lower bar (the actuator stack of SPEC section 2)."""
+    """A middle bar between an upper and a lower bar (the actuator stack of docs/method.md §2)."""
     import scipy.sparse as sp
 
     from telewing.fem.constraints import LinearConstraints, tie_nodes_to_faces

@@ -1,4 +1,4 @@
-"""Rod generation across a planar interface (SPEC section 4, issue 5 verification)."""
+"""Rod generation across a planar interface (docs/method.md §4, issue 5 verification)."""
 
 from itertools import pairwise
 

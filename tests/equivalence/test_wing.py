@@ -28,7 +28,7 @@ from telewing.geometry.settings import preset
 from telewing.geometry.wing_mesh import build_wing_mesh
 
 MM = 1e-3
-#: The published parameters (SPEC section 5) and two corners of the search box.
+#: The published parameters (docs/method.md §5) and two corners of the search box.
 PARAMS = np.array([
     [7412.85e6, 0.25 * MM, 4.14],
     [1.0e11, 1.0 * MM, 10.0],

@@ -1,4 +1,4 @@
-"""The gmsh mesh of the SPEC wing (coarse preset): size, parts, geometry, conformity, order."""
+"""The gmsh mesh of the built-in wing (coarse preset): size, parts, geometry, conformity, order."""
 
 import numpy as np
 import pytest

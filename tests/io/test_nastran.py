@@ -1,6 +1,6 @@
 """Nastran deck of the equivalent model: round trip of the structure (cards read back with
 pyNastran, rebuilt and assembled by telewing: same frequencies, same reduced K and M), card
-counts and values in the deck units (mm, t, s, N, MPa), and the flutter cards of SPEC section 7
+counts and values in the deck units (mm, t, s, N, MPa), and the flutter cards of docs/method.md §7
 (panel corners, USSA76 density, speeds, Mach numbers, thickness integrals)."""
 
 import math
@@ -269,7 +269,7 @@ def test_wing_flutter_cards(wing):
     density = read.flfacts[flutter.density_id if hasattr(flutter, "density_id")
                            else nastran.FLFACT_DENSITY].factors
     np.testing.assert_allclose(density, rho_tmm3, rtol=1e-10)
-    np.testing.assert_allclose(density, 0.0889099e-12, rtol=1e-6)  # SPEC section 7, 20 km
+    np.testing.assert_allclose(density, 0.0889099e-12, rtol=1e-6)  # docs/method.md §7, 20 km
     velocity = read.flfacts[nastran.FLFACT_VELOCITY].factors
     np.testing.assert_allclose(velocity, speeds / MM, rtol=1e-12)
     mach = np.asarray(read.flfacts[nastran.FLFACT_MACH].factors)

@@ -44,7 +44,7 @@ def test_crossing_next_to_a_real_root_is_refined(state_1750):
 
 def test_given_rod_parameters_skip_the_swarm_and_are_correlated():
     """[identification] method = "given": the stage takes the given (E, h, alpha), runs no
-    swarm, and reports the correlation (F = the cosine of SPEC section 5 at those values)."""
+    swarm, and reports the correlation (F = the cosine of docs/method.md §5 at those values)."""
     from dataclasses import replace
 
     from telewing.config import config_from_dict

@@ -1,6 +1,6 @@
 """Aerodynamics for supersonic / hypersonic flutter: standard atmosphere, NACA 4-digit slopes,
 flat panels, third-order piston theory, the infinite plate spline and the generalised (modal)
-aerodynamic stiffness and damping (SPEC section 7)."""
+aerodynamic stiffness and damping (docs/method.md §7)."""
 
 from .airfoil import Naca4
 from .atmosphere import AtmosphereState, standard_atmosphere

@@ -2,8 +2,8 @@
 
 The panels cover a rectangular planform (no sweep, no taper): chordwise from the leading edge at
 ``x_le_m`` over one chord, spanwise over a given interval (for the telescopic wing, the part of the
-span outside the fuselage, SPEC section 7). Each panel carries the local airfoil slopes that set the
-steady state about which piston theory is linearised.
+span outside the fuselage, docs/method.md §7). Each panel carries the local airfoil slopes that
+set the steady state about which piston theory is linearised.
 
 Panel numbering: ``k = i_span * n_chord + i_chord``, chordwise fastest, leading edge first.
 """
@@ -102,7 +102,7 @@ class WingPlanform:
     ----------
     span_start_m, span_end_m : float
         Spanwise interval [m] of the exposed wing (for the telescopic wing at extension e:
-        [max(e - 3, 0), e] in metres, SPEC sections 2 and 7).
+        [max(e - 3, 0), e] in metres, docs/method.md §2-7).
     chord_m : float
         Chord [m].
     x_le_m : float
@@ -157,7 +157,7 @@ def build_panels(
         The section: a :class:`~telewing.aero.airfoil.Naca4`, a 4-digit code (default ``"0012"``)
         or a callable ``f(x_c) -> (thickness_slope, camber_slope)`` evaluated at the centroids.
     n_span, n_chord : int
-        Panel counts (defaults 40 x 15, SPEC section 7).
+        Panel counts (defaults 40 x 15, docs/method.md §7).
     spacing : see :func:`chordwise_stations`
     x_le_m : float
         Leading-edge x [m].

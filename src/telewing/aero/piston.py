@@ -18,7 +18,7 @@ law ``p - p_inf = 2 q (C1 delta + C2 delta^2 + C3 delta^3)`` with q = rho U^2 / 
                       (Busemann's second-order coefficients with piston theory's cubic term;
                       beta = sqrt(M^2 - 1))
 
-Linearised in the small motion, both faces together give SPEC section 7:
+Linearised in the small motion, both faces together give docs/method.md §7:
 
     dp = -(4 q / M) F (w_x + w_t / U),
     F  = (M / 2) sum_faces (C1 + 2 C2 delta_0 + 3 C3 delta_0^2),
@@ -169,7 +169,7 @@ def pressure_factor(mach: float, thickness_slope, camber_slope, aoa_rad: float,
     -------
     F : ndarray, shape (n_panels,)
         Dimensionless; for piston theory on both faces
-        F = 1 + (gamma+1)/2 M g' + (gamma+1)/4 M^2 (g'^2 + (aoa - c')^2) (SPEC section 7).
+        F = 1 + (gamma+1)/2 M g' + (gamma+1)/4 M^2 (g'^2 + (aoa - c')^2) (docs/method.md §7).
     """
     c1, c2, c3 = law_coefficients(mach, theory)
     d_u, d_l = steady_deflections(thickness_slope, camber_slope, aoa_rad)

@@ -1,10 +1,11 @@
 """``telewing contact``: the contact reference model of the wing — static case and modes.
 
 Meshes the wing (a preset), places it at one extension, solves the static reference case of
-SPEC §2 (1 Pa on the lower skin, frictionless hard contact, exact active set) and the lowest
-modes about the loaded (default: the contact state of the static solution) or the touching base
-state, classifies every mode by where its kinetic energy goes (:mod:`telewing.modal.classes`:
-bending, torsion, in-plane, actuator-local, panel) and writes ``contact_static.vtu``,
+docs/method.md §2 (1 Pa on the lower skin, frictionless hard contact, exact active set) and the
+lowest modes about the loaded (default: the contact state of the static solution) or the
+touching base state, classifies every mode by where its kinetic energy goes
+(:mod:`telewing.modal.classes`: bending, torsion, in-plane, actuator-local, panel)
+and writes ``contact_static.vtu``,
 ``contact_modes.vtu``, ``contact_summary.json``, ``contact_frequencies.csv`` and
 ``contact_interfaces.csv`` (formats in :mod:`telewing.io.contact_files`). Engineering units at
 the boundary (mm, Hz, Pa), SI inside.
@@ -35,7 +36,7 @@ from ._common import fail, make_out_dir
 
 PROG = "telewing contact"
 BASE_STATES = ("loaded", "touching")
-#: Uniform pressure of the static reference case on the lower skin (SPEC §2) [Pa].
+#: Uniform pressure of the static reference case on the lower skin (docs/method.md §2) [Pa].
 PRESSURE_PA = 1.0
 
 

@@ -3,7 +3,7 @@
 Meshes the default telescopic wing at a preset, solves the contact reference at e = 1000 mm
 (1 Pa on the lower skin; modes about the loaded base state — the contact state of that static
 solution — by default, or the touching state), identifies (E, h, alpha) of the rod-equivalent
-model by the particle swarm (SPEC section 5), correlates the two models (SPEC section 6: the
+model by the particle swarm (docs/method.md §5), correlates the two models (docs/method.md §6: the
 first ``--n-modes`` out-of-plane wing modes of each, by their mode classes,
 :mod:`telewing.modal.classes`) and scans the fitness around the optimum. Writes (file formats in
 :mod:`telewing.io.identify_files`): ``parameters.json``, ``convergence.csv``,
@@ -24,7 +24,7 @@ from ..equivalence.fitness import DEFAULT_MEASURE, MEASURES
 from ._common import fail, make_out_dir
 
 PROG = "telewing identify"
-#: The reference state of the identification [mm] (SPEC section 5).
+#: The reference state of the identification [mm] (docs/method.md §5).
 REFERENCE_EXTENSION_MM = 1000.0
 #: Extensions of the default wing [mm] (``--extension`` must lie in it).
 EXTENSION_RANGE_MM = (1000.0, 2000.0)
@@ -50,7 +50,7 @@ def register(subparsers) -> None:
                    help="random seed of the swarm (default 0; the same seed repeats the run)")
     p.add_argument("--n-modes", type=int, default=4, metavar="N",
                    help="out-of-plane wing modes (bending, torsion) correlated (default 4, as "
-                        "SPEC section 6)")
+                        "docs/method.md §6)")
     p.add_argument("--modes-computed", type=int, default=12, metavar="N",
                    help="modes computed per model, among which the out-of-plane ones are "
                         "found (>= --n-modes; default 12)")

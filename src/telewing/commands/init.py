@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..config import SECTIONS, Config, file_fields, file_range, to_file_dict
 from ..geometry.settings import MeshSettings
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 
 PROG = "telewing init"
 
@@ -113,8 +113,3 @@ def run(args) -> int:
     print(f"wrote {path}")
     return 0
 
-
-if __name__ == "__main__":  # pragma: no cover
-    from ..cli import main
-
-    sys.exit(main(["init", *sys.argv[1:]]))

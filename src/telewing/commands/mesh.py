@@ -17,7 +17,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "mesh",
         help="mesh the telescopic wing (gmsh) and write it as VTU for ParaView",
-        description="Mesh the default telescopic wing of the SPEC case with a mesh preset, "
+        description="Mesh the built-in telescopic wing (docs/method.md §2) with a mesh preset, "
                     "place it at one extension length and write the mesh, its parts and its "
                     "named sets as a VTU file; print the counts and the quality report.",
     )

@@ -267,8 +267,3 @@ def run(args) -> int:
           f"{time.perf_counter() - t0:.1f} s")
     return 0
 
-
-if __name__ == "__main__":  # pragma: no cover
-    from ..cli import main
-
-    sys.exit(main(["run", *sys.argv[1:]]))

@@ -47,10 +47,11 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from ..fem.constraints import LinearConstraints, Prescribed, build_reduction, stack_constraints
+from ..fem.constraints import LinearConstraints, Prescribed, build_reduction
 from ..fem.dofs import DofMap
 from ..fem.linsolve import Factorization, available_backends, factorize
 from .mortar import MortarCoupling
+from .rows import all_contact_rows
 from .schur import schur_complement
 
 #: Right-hand-side columns per block solve when forming the compliance H.
@@ -191,17 +192,6 @@ class CondensedContact:
     def close(self) -> None:
         """Release the factorization."""
         self.fac.close()
-
-
-def all_contact_rows(
-    couplings: Sequence[MortarCoupling], dofmap: DofMap
-) -> LinearConstraints:
-    """Closed-contact rows of every slave node of every coupling, stacked in coupling order."""
-    from .solve import normal_constraints
-
-    rows = [normal_constraints(c, dofmap, np.ones(c.slave_nodes.size, dtype=bool))
-            for c in couplings]
-    return stack_constraints(rows, dofmap.n_dofs)
 
 
 def _compliance_by_solves(fac: Factorization, g_r: sp.csr_matrix, block: int) -> np.ndarray:

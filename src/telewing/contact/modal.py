@@ -1,8 +1,10 @@
 """Modes of the contact model linearised about a base state.
 
-About the unloaded, touching state (the default, SPEC §3) every slave node of the overlap is
-closed and tied along the normal only (frictionless: no tangential tie); about a loaded state,
-the nodes closed in that static solution are tied and the others are free.
+About a loaded state (the method's default base state, docs/method.md §3: the contact state of
+the static reference solution) the nodes closed in that static solution are tied along the
+normal only (frictionless: no tangential tie) and the others are free. About the touching state
+(the option; what :func:`contact_modes` does when no closed sets are given) every slave node of
+the overlap is closed.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The contact reference model of the telescopic wing (SPEC §3): static and modal solutions."""
+"""The contact reference model of the telescopic wing (docs/method.md §3): static and modal
+solutions."""
 
 from __future__ import annotations
 
@@ -100,7 +101,8 @@ def reference_static(
 def reference_modes(
     ref: ReferenceModel, n_modes: int, base_state: ContactSolution | None = None, **options
 ) -> ModalSolution:
-    """Modes linearised about the touching state (default) or a loaded ``base_state``."""
+    """Modes linearised about a loaded ``base_state`` (the method's default, docs/method.md §3:
+    pass the static reference solution) or, with ``base_state=None``, the touching state."""
     closed = None if base_state is None else [s.closed for s in base_state.interfaces]
     return contact_modes(ref.k, ref.m, ref.dofmap, list(ref.couplings.values()), n_modes,
                          ref.supports.prescribed, ref.supports.constraints, closed=closed,

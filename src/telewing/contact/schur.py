@@ -7,8 +7,8 @@ factorization of A, where forming the same matrix by solves would take |c| right
 (Intel oneMKL Developer Reference, "pardiso iparm parameter", iparm[35]; the method is the
 partial/multifrontal factorization of Duff & Reid 1983).
 
-PARDISO is driven through ctypes with its own handle (the library is located through
-pypardiso) so that the permutation array that marks c can be passed.
+PARDISO is driven through ctypes with its own handle (:func:`telewing.fem.mkl.pardiso_function`)
+so that the permutation array that marks c can be passed.
 """
 
 from __future__ import annotations
@@ -18,16 +18,9 @@ import ctypes
 import numpy as np
 import scipy.sparse as sp
 
+from ..fem import mkl
 from ..fem.dense import symmetrize_inplace
-
-
-def pardiso_available() -> bool:
-    """True if MKL PARDISO can be loaded (through pypardiso)."""
-    try:
-        import pypardiso  # noqa: F401
-    except Exception:
-        return False
-    return True
+from ..fem.mkl import pardiso_available  # noqa: F401  (re-exported)
 
 
 def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
@@ -50,11 +43,6 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
     RuntimeError
         If PARDISO reports an error (code in the message; -4: zero pivot, A_ii not SPD).
     """
-    from pypardiso import PyPardisoSolver
-
-    from ..fem.linsolve import _locate_mkl_runtime
-
-    _locate_mkl_runtime()
     dofs = np.asarray(dofs, dtype=np.int64)
     if np.any(np.diff(dofs) <= 0):
         raise ValueError("schur_complement: dofs must be sorted and distinct")
@@ -66,7 +54,7 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
                           shape=upper.shape)
     upper.sort_indices()
     m = dofs.size
-    lib = PyPardisoSolver(mtype=2)._mkl_pardiso
+    lib, pt_ctype = mkl.pardiso_function()
     pt = np.zeros(64, dtype=np.int64)
     iparm = np.zeros(64, dtype=np.int32)
     iparm[0] = 1  # non-default parameters follow
@@ -87,7 +75,7 @@ def schur_complement(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
         return x.ctypes.data_as(ctypes.POINTER(kind))
 
     def call(phase: int, x: np.ndarray) -> None:
-        lib(ptr(pt, ctypes.c_int64), ctypes.byref(ctypes.c_int32(1)),
+        lib(ptr(pt, pt_ctype), ctypes.byref(ctypes.c_int32(1)),
             ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(2)),
             ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(ctypes.c_int32(n)),
             ptr(data, ctypes.c_double), ptr(ia, ctypes.c_int32), ptr(ja, ctypes.c_int32),

@@ -28,75 +28,10 @@ from ..fem.dofs import DofMap
 from ..fem.static import solve_static
 from .condensed import condense_contact
 from .mortar import MortarCoupling
+from .rows import normal_constraints
 
 #: Ways of solving the linear problem of each active-set iteration.
 METHODS = ("condensed", "refactor")
-
-
-def normal_constraints(
-    coupling: MortarCoupling, dofmap: DofMap, closed: np.ndarray
-) -> LinearConstraints:
-    """Constraints ``gap_j(u) = 0`` for the closed slave nodes of one coupling.
-
-    Row j: ``D_j u_j . n - sum_l M_jl u_l . n = D_j gap0_j``, solved for the slave node's
-    displacement component along the largest normal component.
-
-    Parameters
-    ----------
-    coupling : MortarCoupling
-    dofmap : DofMap
-    closed : bool ndarray, shape (n_s,)
-        Which slave nodes are closed.
-    """
-    return directional_constraints(
-        coupling, dofmap, closed, coupling.normal, coupling.d * coupling.gap0_m
-    )
-
-
-def directional_constraints(
-    coupling: MortarCoupling,
-    dofmap: DofMap,
-    rows: np.ndarray,
-    direction: np.ndarray,
-    rhs: np.ndarray | None = None,
-) -> LinearConstraints:
-    """Mortar-weighted equality of the displacement along ``direction`` across an interface.
-
-    Row j: ``D_j u_j . d - sum_l M_jl u_l . d = rhs_j`` for the selected slave nodes, solved for
-    the slave node's component along the largest component of ``d``. With ``d`` the normal and
-    ``rhs = D gap0`` this is the closed-contact condition; with ``d = e_x`` and ``rhs = 0`` the
-    chordwise limiter of the telescopic wing (SPEC §2).
-
-    Parameters
-    ----------
-    coupling : MortarCoupling
-    dofmap : DofMap
-    rows : bool ndarray, shape (n_s,)
-        Slave nodes that get a row.
-    direction : ndarray, shape (3,)
-        Unit vector d.
-    rhs : ndarray, shape (n_s,), optional
-        Right-hand side per slave node [m^3 = m^2 x m]; default zero.
-    """
-    n = np.asarray(direction, dtype=float)
-    closed = np.asarray(rows, dtype=bool)
-    comps = np.nonzero(np.abs(n) > 1e-14)[0]
-    c_main = int(np.argmax(np.abs(n)))
-    rows_j = np.nonzero(closed)[0]
-    nr = rows_j.size
-    sl_nodes = coupling.slave_nodes[rows_j]
-    m = coupling.m[rows_j].tocoo()
-    r_idx, c_idx, vals = [], [], []
-    for c in comps:
-        r_idx += [np.arange(nr), m.row]
-        c_idx += [dofmap.dofs(sl_nodes, [c]), dofmap.dofs(coupling.master_nodes[m.col], [c])]
-        vals += [coupling.d[rows_j] * n[c], -m.data * n[c]]
-    mat = sp.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(r_idx), np.concatenate(c_idx))),
-        shape=(nr, dofmap.n_dofs),
-    )
-    rhs_rows = np.zeros(nr) if rhs is None else np.asarray(rhs, dtype=float)[rows_j]
-    return LinearConstraints(mat, dofmap.dofs(sl_nodes, [c_main]), rhs_rows)
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The telescopic wing's contact interfaces and supports (SPEC §2), shared by the contact
+"""The telescopic wing's contact interfaces and supports (docs/method.md §2), shared by the contact
 reference model and the rod-equivalent model.
 
 - Two interfaces, both planar with normal Z: the upper actuator part's lower face against the
@@ -31,7 +31,7 @@ from ..fem.constraints import LinearConstraints, Prescribed, fix
 from ..fem.dofs import DofMap
 from ..geometry.model import WingModel
 from .mortar import MortarCoupling, mortar_coupling
-from .solve import directional_constraints
+from .rows import directional_constraints
 
 CHORDWISE_LIMITERS = ("relative_guide", "relative", "absolute")
 SPANWISE_LOCKS = ("mean", "every_node")
@@ -46,7 +46,7 @@ INTERFACES = {
 
 @dataclass(frozen=True)
 class SupportSettings:
-    """Forms of the wing's supports (SPEC §2).
+    """Forms of the wing's supports (docs/method.md §2).
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""Correlation of the equivalent model with the reference (SPEC section 6).
+"""Correlation of the equivalent model with the reference (docs/method.md §6).
 
 Dynamic
     The modal assurance criterion (Allemang & Brown 1982)

@@ -475,9 +475,10 @@ class FastRodModel:
         u_exact_o : ndarray, shape (n_o,)
             Reference displacements on ``output_dofs`` [m].
         measure : str
-            A criterion of :data:`telewing.equivalence.fitness.MEASURES`.
-            SPEC section 5's cosine (default) or the option
-            :func:`telewing.equivalence.fitness.magnitude_weighted_fitness`.
+            A criterion of :data:`telewing.equivalence.fitness.MEASURES` (docs/method.md §5).
+            The default here is the article's ``"cosine"``; the study's and the commands' default
+            criterion (:data:`telewing.equivalence.fitness.DEFAULT_MEASURE`,
+            ``"relative_error"``) is passed in by :class:`telewing.equivalence.wing.WingFitness`.
         """
         if measure not in MEASURES:
             raise ValueError(f"fitness measure must be one of {sorted(MEASURES)}, got {measure!r}")

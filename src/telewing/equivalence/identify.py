@@ -1,4 +1,4 @@
-"""Identification of the rod parameters (E, h, alpha) by particle swarm (SPEC section 5).
+"""Identification of the rod parameters (E, h, alpha) by particle swarm (docs/method.md §5).
 
 The swarm searches the box
 
@@ -24,7 +24,7 @@ from .rods import RodParameters
 
 @dataclass(frozen=True)
 class ParameterBounds:
-    """Search bounds of the rod parameters (SI units; SPEC section 5 defaults).
+    """Search bounds of the rod parameters (SI units; docs/method.md §5 defaults).
 
     Attributes
     ----------
@@ -150,7 +150,7 @@ def identify(
         ``fitness_batch(params (n, 3)) -> (n,)`` with columns E [Pa], h [m], alpha [-]; NaN
         (a singular rod model) counts as the worst value.
     bounds : ParameterBounds, optional
-        Default: SPEC section 5 bounds.
+        Default: docs/method.md §5 bounds.
     settings : PSOSettings, optional
         Swarm settings (population, iterations, w, c1, c2, seed); default 50 x 50.
     callback : callable, optional

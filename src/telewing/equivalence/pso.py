@@ -1,4 +1,4 @@
-"""Global-best particle swarm optimisation, vectorised over the swarm (SPEC section 5).
+"""Global-best particle swarm optimisation, vectorised over the swarm (docs/method.md §5).
 
 The update is the classical one with an inertia weight (Kennedy & Eberhart 1995; Shi & Eberhart
 1998), per particle i and dimension d, with r1, r2 drawn uniform in [0, 1) for every particle,
@@ -32,7 +32,7 @@ Why not pymoo's PSO (checked: ``pymoo.algorithms.soo.nonconvex.pso``, pymoo 0.6)
 ``adaptive=False`` and ``pertube_best=False`` it clamps every velocity to 20 % of the box
 (``max_velocity_rate``), redraws r1, r2 up to 20 times for particles that leave the box and then
 re-initialises them at random, initialises by Latin hypercube sampling, and draws its random
-numbers from numpy's global state. That is not the update of SPEC section 5, and pymoo is not a
+numbers from numpy's global state. That is not the update of docs/method.md §5, and pymoo is not a
 dependency of telewing, so this module implements the stated algorithm in a few vectorised lines.
 
 References

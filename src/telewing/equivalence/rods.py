@@ -1,4 +1,4 @@
-"""Rod elements across a planar contact interface (SPEC section 4).
+"""Rod elements across a planar contact interface (docs/method.md §4).
 
 The contact between two non-matching surface meshes is replaced by two-node rods (axial
 stiffness ``E A / l`` only, kernel :mod:`telewing.fem.elements.rod`). With the three parameters
@@ -19,7 +19,7 @@ The interface is closed (zero clearance) in the contact model; the rod model get
 ``h`` that the rods bridge. Which nodes move is the setting ``moved_nodes`` of
 :func:`rod_interface`:
 
-- default, literally SPEC section 4: only the wing-side contact-surface nodes move. The element
+- default, literally docs/method.md §4: only the wing-side contact-surface nodes move. The element
   layer of the wing side next to the interface is thinned by ``h`` (relative change ``h / t`` of
   its thickness ``t``); everything else is untouched. Works for any wing side, also a single body
   that carries both interfaces.
@@ -43,7 +43,7 @@ overlap. Nodes outside it are reported.
 
 References
 ----------
-SPEC sections 4-5; the rod element: J. S. Przemieniecki, Theory of Matrix Structural Analysis,
+docs/method.md §4-5; the rod element: J. S. Przemieniecki, Theory of Matrix Structural Analysis,
 McGraw-Hill, 1968; KD-tree range search: J. L. Bentley, Multidimensional binary search trees
 used for associative searching, Commun. ACM 18(9), 1975.
 """
@@ -179,7 +179,7 @@ def rod_interface(
         The two contact surfaces' faces. If given, the other side's nodes are restricted to the
         overlap (projection on these faces); if not, the nodes are taken as already inside it.
     moved_nodes : int array_like, optional
-        Nodes translated by ``h`` along the normal. Default: ``wing_nodes`` (SPEC section 4
+        Nodes translated by ``h`` along the normal. Default: ``wing_nodes`` (docs/method.md §4
         literally); pass a whole wing-side part for a rigid translation (see the module notes).
     name : str
 
@@ -433,7 +433,7 @@ def equivalent_model(
     area_m2: float = DEFAULT_AREA_M2,
     density_kgm3: float = 0.0,
 ) -> RodModel:
-    """Build the rod-equivalent model of a contact model (SPEC section 4).
+    """Build the rod-equivalent model of a contact model (docs/method.md §4).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Parameter sensitivity of the fitness (the article's sensitivity study, SPEC section 5).
+"""Parameter sensitivity of the fitness (the article's sensitivity study, docs/method.md §5).
 
 Two scans with batched evaluations: F over a grid of (h, alpha) at a fixed E, and F over E at
 fixed (h, alpha). The evaluations go through the same batch objective as the identification

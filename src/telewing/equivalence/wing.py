@@ -1,4 +1,4 @@
-"""The rod-equivalent model of the telescopic wing at any extension (SPEC sections 4-6).
+"""The rod-equivalent model of the telescopic wing at any extension (docs/method.md §4-6).
 
 The same mesh, supports and load as the contact reference (:mod:`telewing.contact.reference`);
 the two contact interfaces (upper part / middle part, middle part / lower part) are replaced by
@@ -6,7 +6,7 @@ rods built from (E, h, alpha) without any node correspondence.
 
 Which way the wing side moves
 -----------------------------
-SPEC section 4 moves the wing-side contact nodes by h along the interface normal, away from the
+docs/method.md §4 moves the wing-side contact nodes by h along the interface normal, away from the
 middle part. On the telescopic wing the upper and lower actuator parts are one body with the
 skins (conforming mesh), and the two interfaces have opposite normals (+Z above the middle
 part, -Z below it), so the move cannot be a rigid translation of the wing: the upper contact
@@ -23,14 +23,15 @@ face must go up and the lower one down. Two forms, the setting ``wing_side_move`
   move would thin the actuator's first 15 mm element layer by 7 %, a stiffening that depends
   on the mesh and that the identification could exploit), and the fast path only sees the
   rods (Woodbury update, :mod:`telewing.equivalence.fast`).
-- ``"surface_nodes"``: SPEC literally; the wing-side contact-face nodes are moved in the
-  mesh, the actuator's element layer next to each interface is thinned by h. The fast path
+- ``"surface_nodes"``: docs/method.md §4 literally; the wing-side contact-face nodes are moved
+  in the mesh, the actuator's element layer next to each interface is thinned by h. The fast path
   recomputes those elements for every h (Schur path, larger interface system).
 
 The chordwise limiter and the spanwise lock are the reference's
 (:func:`telewing.contact.wing.wing_supports` on the same mortar pairing, built on the unshifted
 geometry): at every contact point of the overlap the wing-side X displacement equals the middle
-part's, the mean Y of the actuator parts' inner end faces is zero, the middle part is clamped.
+part's, and (default ``relative_guide``) u_X = 0 on the wing's mid-plane nodes inside the
+fuselage; the mean Y of the actuator parts' inner end faces is zero, the middle part is clamped.
 
 Identification and correlation
 ------------------------------
@@ -199,7 +200,7 @@ class EquivalentModel:
 
 def _rod_stiffness(nodes_m: np.ndarray, rod_sets, dofmap: DofMap, youngs_modulus_pa: float,
                    area_m2: float) -> sp.csr_matrix:
-    """Global stiffness of the rods on ``nodes_m`` (SPEC section 4 kernel) [N/m]."""
+    """Global stiffness of the rods on ``nodes_m`` (docs/method.md §4 kernel) [N/m]."""
     material = IsotropicMaterial(youngs_modulus_pa, 0.0, 0.0, "rods")
     edofs, mats = [], []
     for rs in rod_sets:
@@ -220,7 +221,7 @@ def build_equivalent_model(
     wing_side_move: str = "offset_rods",
     matrices: bool = True,
 ) -> EquivalentModel:
-    """Assemble the rod-equivalent model of the wing at the model's extension (SPEC section 4).
+    """Assemble the rod-equivalent model of the wing at the model's extension (docs/method.md §4).
 
     Parameters
     ----------
@@ -274,7 +275,7 @@ def equivalent_static(eq: EquivalentModel, pressure_pa: float = 1.0) -> np.ndarr
     ----------
     eq : EquivalentModel
     pressure_pa : float
-        Pressure [Pa] (SPEC section 2: 1 Pa).
+        Pressure [Pa] (docs/method.md §2: 1 Pa).
 
     Returns
     -------
@@ -299,7 +300,7 @@ def equivalent_modes(eq: EquivalentModel, n_modes: int, **modal_options) -> Moda
 # --------------------------------------------------------------------------- identification
 @dataclass(frozen=True)
 class IdentificationSettings:
-    """Settings of the wing's rod-parameter identification (SPEC section 5).
+    """Settings of the wing's rod-parameter identification (docs/method.md §5).
 
     Attributes
     ----------
@@ -419,7 +420,7 @@ def identify_wing(
     start: SwarmState | None = None,
     on_state: Callable[[SwarmState], None] | None = None,
 ) -> IdentificationResult:
-    """Identify (E, h, alpha) of the wing's rods against the contact reference (SPEC section 5).
+    """Identify (E, h, alpha) of the wing's rods against the contact reference (docs/method.md §5).
 
     Parameters
     ----------
@@ -467,7 +468,7 @@ def identify_wing(
 # --------------------------------------------------------------------------- correlation
 @dataclass(frozen=True, eq=False)
 class Correlation:
-    """Static and modal correlation of the equivalent model with the reference (SPEC section 6).
+    """Static and modal correlation of the equivalent model with the reference (docs/method.md §6).
 
     Attributes
     ----------

@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import ctypes
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 import scipy.linalg as sla
+
+from . import mkl
 
 #: Orders from which MKL (if available) does the work.
 MKL_FROM = 1500
@@ -31,21 +32,9 @@ _I32 = ctypes.c_int32
 _PD = ctypes.POINTER(ctypes.c_double)
 
 
-@cache
 def _mkl():
     """MKL's runtime library (the one pypardiso loads), or None."""
-    try:
-        from pypardiso import PyPardisoSolver
-
-        from .linsolve import _locate_mkl_runtime
-
-        _locate_mkl_runtime()
-        lib = PyPardisoSolver().libmkl
-        for name in ("dpotrf_", "dpotrs_", "dpotri_", "cblas_dgemm"):
-            getattr(lib, name)
-    except Exception:
-        return None
-    return lib
+    return mkl.runtime()
 
 
 def mkl_available() -> bool:

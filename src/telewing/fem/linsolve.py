@@ -4,7 +4,8 @@ Backends, in the order ``"auto"`` tries them:
 
 - ``"pardiso"``: Intel MKL PARDISO through pypardiso, using the symmetric matrix types
   (2 = symmetric positive definite, -2 = symmetric indefinite) on the upper triangle. We drive
-  pypardiso's ctypes handle directly for the solve phase because its public ``solve`` hashes the
+  pypardiso's ctypes handle directly for the solve phase (:func:`telewing.fem.mkl.
+  solve_with_factor`) because its public ``solve`` hashes the
   whole matrix on every call (about a second per solve at a million DOFs) and its private
   ``_call_pardiso`` re-converts the index arrays to one-based int32 on every call; both would
   weigh on the Lanczos iteration. The factorization itself is pypardiso's, with the parameters
@@ -18,13 +19,13 @@ Backends, in the order ``"auto"`` tries them:
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
-from functools import cache
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+
+from . import mkl
 
 BACKENDS = ("pardiso", "cholmod", "scipy")
 
@@ -70,12 +71,8 @@ class Factorization:
 def available_backends() -> list[str]:
     """Backends importable in this environment, in preference order."""
     out = []
-    try:
-        import pypardiso  # noqa: F401
-
+    if mkl.pardiso_available():
         out.append("pardiso")
-    except Exception:
-        pass
     try:
         from sksparse import cholmod  # noqa: F401
 
@@ -123,52 +120,15 @@ def factorize(
     return _scipy(a)
 
 
-@cache
-def _locate_mkl_runtime() -> None:
-    """Find MKL's runtime library once per process.
-
-    pypardiso searches the whole of site-packages for ``mkl_rt`` on every solver construction
-    (more than a second); its documented ``PYPARDISO_MKL_RT`` variable short-cuts the search.
-    """
-    if "PYPARDISO_MKL_RT" not in os.environ:
-        from pypardiso import PyPardisoSolver
-
-        os.environ["PYPARDISO_MKL_RT"] = PyPardisoSolver().libmkl._name
-
-
 def _pardiso(a: sp.csr_matrix, positive_definite: bool, refinement_steps: int) -> Factorization:
-    import ctypes
-
-    from pypardiso import PyPardisoSolver
-
-    _locate_mkl_runtime()
     upper = sp.triu(a, format="csr")
     upper.sort_indices()
-    solver = PyPardisoSolver(mtype=2 if positive_definite else -2)
+    solver = mkl.pardiso_solver(2 if positive_definite else -2)
     for i, value in PARDISO_IPARM.items():
         solver.iparm[i] = value
     solver.iparm[7] = refinement_steps
     solver.factorize(upper)
-    # one-based int32 index arrays, converted once (pypardiso converts them on every call)
-    ia = (upper.indptr + 1).astype(np.int32)
-    ja = (upper.indices + 1).astype(np.int32)
-    i32, f64 = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
-    fixed = (solver.pt.ctypes.data_as(ctypes.POINTER(solver._pt_type[0])),
-             ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
-             ctypes.byref(ctypes.c_int32(solver.mtype)), ctypes.byref(ctypes.c_int32(33)),
-             ctypes.byref(ctypes.c_int32(upper.shape[0])), upper.data.ctypes.data_as(f64),
-             ia.ctypes.data_as(i32), ja.ctypes.data_as(i32), solver.perm.ctypes.data_as(i32))
-
-    def solve(b: np.ndarray) -> np.ndarray:
-        b = np.asfortranarray(b, dtype=float)
-        x = np.empty_like(b, order="F")  # PARDISO writes every entry
-        error = ctypes.c_int32(0)
-        solver._mkl_pardiso(*fixed, ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
-                            solver.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
-                            b.ctypes.data_as(f64), x.ctypes.data_as(f64), ctypes.byref(error))
-        if error.value != 0:
-            raise RuntimeError(f"PARDISO solve failed with error {error.value}")
-        return np.ascontiguousarray(x)
+    solve = mkl.solve_with_factor(solver, upper)
 
     def close() -> None:
         solver.free_memory(everything=False)

@@ -1,6 +1,6 @@
 """Flutter analysis in modal coordinates: the aeroelastic system, the PK method (Nastran form,
 Hassig's determinant iteration), the p-method, mode tracking by eigenvector correlation and
-flutter / divergence point detection (SPEC section 7)."""
+flutter / divergence point detection (docs/method.md §7)."""
 
 from .basis import ModalBasis, merge_coincident_points
 from .pk import solve_pk

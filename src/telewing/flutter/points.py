@@ -2,10 +2,10 @@
 
 A flutter crossing is a speed interval [V_k, V_k+1] over which a branch's damping g goes from
 <= 0 to > 0 (from below); its speed is the linear interpolation of g = 0, and the frequency is
-interpolated the same way. Every crossing of every branch is reported; the lowest is the flutter
-point. "No flutter up to the highest speed" is a valid answer (no crossing). Values of |g| at
-or below ``g_tolerance`` count as zero, so that the round-off damping of undamped roots is not
-taken for crossings.
+interpolated the same way. Every crossing of every branch is reported; which one is the flutter
+point is said below (humps). "No flutter up to the highest speed" is a valid answer (no
+crossing). Values of |g| at or below ``g_tolerance`` count as zero, so that the round-off
+damping of undamped roots is not taken for crossings.
 
 Each crossing is followed along its branch on the speed grid until the branch is stable again
 (g <= 0; a real root with Re p <= 0): it is a ``"hump"`` when that happens within the sweep

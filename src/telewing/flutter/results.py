@@ -14,8 +14,10 @@ REAL_ROOT_TOLERANCE = 1e-8
 class FlutterResult:
     """Tracked roots p = omega (g/2 + i) of the flutter equation over a list of speeds.
 
-    Branch j is the root that continues structural mode j from the first speed on (tracked by
-    eigenvector correlation, not by frequency order).
+    Branch j is the root that continues structural mode j from the first speed on, not the j-th
+    by frequency order: the PK method continues each branch from its extrapolated root and
+    separates two branches that land on one root by eigenvector correlation; the p-method
+    assigns roots by complex MAC (docs/method.md §7).
 
     Attributes
     ----------

@@ -2,7 +2,7 @@
 
 The spline points are the upper-skin nodes of the wing outside the fuselage (one node per
 planform point, as the infinite plate spline needs; upper and lower skin nodes share x-y), and
-the panels cover the exposed span ``[max(e - span, 0), e]`` (SPEC §7).
+the panels cover the exposed span ``[max(e - span, 0), e]`` (docs/method.md §7).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ checked per field, then the combinations that describe an impossible wing are ch
 (:meth:`GeometrySettings.__post_init__`). Every error is a ``ValueError`` naming the field, its
 value and the allowed range.
 
-Coordinates (SPEC section 2): X chordwise from the leading edge, wing-local y spanwise from the
+Coordinates (docs/method.md §2): X chordwise from the leading edge, wing-local y spanwise from the
 wing's inner end (y in [0, span]), Z up. With extension length e the wing occupies global
 Y in [e - span, e]; the middle actuator part is fixed at Y in [-middle_part_length, 0].
 """

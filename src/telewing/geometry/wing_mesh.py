@@ -23,7 +23,7 @@ Construction (OpenCASCADE kernel, wing-local coordinates, metres):
    triangles. With ``skin_elements = "tri"`` the skin patches are triangulated except the strips
    joined to the actuator parts, which stay structured.
 5. The middle part is a transfinite box in its own gmsh model, with its own sizes: its contact
-   faces do not match the upper and lower parts' (SPEC section 2).
+   faces do not match the upper and lower parts' (docs/method.md §2).
 
 References: C. Geuzaine and J.-F. Remacle, "Gmsh: a 3-D finite element mesh generator with
 built-in pre- and post-processing facilities", Int. J. Numer. Meth. Engng 79(11), 2009;
@@ -499,7 +499,7 @@ def build_wing_mesh(settings: WingSettings | None = None):
     Parameters
     ----------
     settings : WingSettings, optional
-        Default: the SPEC case with the ``coarse`` mesh preset.
+        Default: the built-in case (docs/method.md §2) with the ``coarse`` mesh preset.
 
     Returns
     -------

@@ -30,7 +30,7 @@ from ..contact.solve import ContactSolution
 from ..fem.dofs import DofMap
 from ..fem.modal import ModalSolution
 from ..modal.classes import ModeClasses
-from .flutter_files import write_atomic
+from .files import write_atomic
 
 FREQUENCY_COLUMNS = ("mode", "frequency_hz", "base_state", "class", "normal_fraction",
                      "inplane_fraction", "rotation_fraction", "local_fraction",

@@ -1,7 +1,6 @@
 """Files of the flutter stage: the modal input (.npz), V-g / V-f data (CSV), flutter point (JSON).
 
-Every file is written atomically: to a temporary file in the destination folder, then moved over
-the destination with :func:`os.replace`, so a reader never sees a half-written file.
+Every file is written atomically (:func:`telewing.io.files.write_atomic`).
 
 Modal file (``.npz``, SI units):
 
@@ -24,8 +23,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -34,29 +31,11 @@ from ..aero.panels import WingPlanform
 from ..flutter.basis import ModalBasis
 from ..flutter.points import FlutterPoints
 from ..flutter.results import FlutterResult
+from .files import write_atomic
 
 #: Columns of the V-g / V-f CSV file, one row per speed and mode.
 VG_COLUMNS = ("speed_mps", "mach", "mode", "damping_g", "frequency_hz", "real_part_1ps",
               "imag_part_radps", "is_real", "converged")
-
-
-def write_atomic(path, data: bytes | str) -> Path:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and :func:`os.replace`."""
-    path = Path(path)
-    raw = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.fchmod(fd, 0o666 & ~mask)  # mkstemp's 0600 would survive the replace
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(raw)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def vg_csv_text(result: FlutterResult) -> str:

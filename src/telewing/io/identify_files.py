@@ -2,7 +2,7 @@
 correlation and sensitivity tables.
 
 Engineering units at the boundary (MPa, mm, Hz, percent), every field names its unit. Every
-file is written atomically (:func:`telewing.io.flutter_files.write_atomic`).
+file is written atomically (:func:`telewing.io.files.write_atomic`).
 
 =========================  ==============================================================
 file                       content
@@ -40,7 +40,7 @@ from ..equivalence.identify import IdentificationResult
 from ..equivalence.rods import RodStatistics
 from ..equivalence.sensitivity import GapCoefficientScan, ModulusScan
 from ..equivalence.wing import Correlation
-from .flutter_files import write_atomic
+from .files import write_atomic
 
 #: The reference's modal base states (``correlation.json``).
 BASE_STATES = {

@@ -1,7 +1,7 @@
 """Files of the study: ``summary.json`` and the flutter table ``flutter.csv`` (issue 7).
 
 Both are written atomically (temporary file, then :func:`os.replace`). Engineering units, named
-in every key (SPEC section 9): mm, km, deg, m/s, Hz, MPa, percent.
+in every key (docs/method.md §9): mm, km, deg, m/s, Hz, MPa, percent.
 
 summary.json
     ``software`` (name, version), ``settings`` (the configuration in file units, as ``telewing
@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from ..aero.piston import PistonTheory
-from .flutter_files import write_atomic
+from .files import write_atomic
 from .identify_files import rod_statistics_record
 
 #: Columns of the flutter table.

@@ -7,7 +7,7 @@ marked, and every curve and marker kind has one legend entry. The legend sits ri
 axes, off the curves (docs/aero_flutter.md for crossings and humps).
 
 Figures are built on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot state, no
-display needed) and written atomically (:func:`telewing.io.flutter_files.write_atomic`).
+display needed) and written atomically (:func:`telewing.io.files.write_atomic`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 
 from ..flutter.points import FlutterPoints
 from ..flutter.results import FlutterResult
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 
 
 def _figure(title: str) -> tuple[Figure, object]:

@@ -2,7 +2,7 @@
 sensitivity (matplotlib, Agg canvas, PNG).
 
 Figures are built on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot state, no
-display needed) and written atomically (:func:`telewing.io.flutter_files.write_atomic`).
+display needed) and written atomically (:func:`telewing.io.files.write_atomic`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from ..equivalence.fitness import DEFAULT_MEASURE
 from ..equivalence.identify import IdentificationResult
 from ..equivalence.sensitivity import GapCoefficientScan, ModulusScan
 from ..equivalence.wing import Correlation
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 
 
 def _figure(size=(7.0, 4.5)) -> Figure:

@@ -12,7 +12,7 @@ skin, the part inside the fuselage (``Y < 0``, left of the dashed line) included
 :func:`planform_modes` only collects the numbers (no plotting); :func:`mode_shapes_figure`
 draws them. Figures use :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot
 state, no display needed) and are written atomically
-(:func:`telewing.io.flutter_files.write_atomic`).
+(:func:`telewing.io.files.write_atomic`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from matplotlib.tri import Triangulation
 
 from ..fem.dofs import build_dof_map
 from ..fem.mesh import SHELL_KINDS, Mesh
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 
 #: Modes drawn per model (the first ones).
 N_MODE_PANELS = 6

@@ -1,4 +1,4 @@
-"""Figures (PNG) and the one-page Markdown report of a study (SPEC section 8, issue 7).
+"""Figures (PNG) and the one-page Markdown report of a study (docs/method.md §8, issue 7).
 
 Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot state):
 
@@ -42,7 +42,7 @@ from matplotlib.lines import Line2D
 from ..aero.piston import PistonTheory
 from ..equivalence.fitness import DEFAULT_MEASURE
 from ..fem.dofs import build_dof_map
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 from ..io.study_files import NO_FLUTTER, flutter_row, sweeps_of
 from ..report.flutter_plots import vf_figure, vg_figure
 from ..report.identify_plots import misfit_axis

@@ -1,5 +1,5 @@
 """The study: morph states x altitude x angle-of-attack flutter sweeps with caching, resume and
-parallel execution (SPEC sections 1 and 8).
+parallel execution (docs/method.md §1-8).
 
 Typical use (a notebook)::
 

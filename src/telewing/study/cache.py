@@ -4,7 +4,7 @@ Every stage result is a frozen dataclass of arrays. :class:`StageStore` keeps ea
 ``<run>/cache/<stage>-<key>.pkl`` where ``key`` is :func:`settings_key` of exactly the settings
 (and upstream keys) the stage depends on: a result whose settings changed has a different file
 name and is simply not found, so a rerun recomputes exactly the stages whose inputs changed.
-Files are written atomically (:func:`telewing.io.flutter_files.write_atomic`: a temporary file
+Files are written atomically (:func:`telewing.io.files.write_atomic`: a temporary file
 in the same folder, then :func:`os.replace`), so
 an interrupted run leaves either the complete previous file or none; a file that cannot be read
 back counts as missing. A stage that saves its progress while it runs (the identification's
@@ -34,7 +34,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .. import __version__
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 
 
 def canonical(value):

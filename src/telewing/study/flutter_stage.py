@@ -3,7 +3,7 @@
 Chains the functions of :mod:`telewing.aero` and :mod:`telewing.flutter` exactly as
 ``telewing flutter`` does (panels of the exposed planform, third-order piston theory, infinite
 plate spline, PK method in the Nastran form or the p-method, mode tracking by eigenvector
-correlation, flutter crossings refined between the bracketing speeds; SPEC section 7), for a
+correlation, flutter crossings refined between the bracketing speeds; docs/method.md §7), for a
 modal basis built from the upper-skin nodes of the exposed wing.
 """
 
@@ -226,7 +226,7 @@ def flutter_point(basis: ModalBasis, planform: WingPlanform, altitude_m: float,
                   aoa_rad: float, settings: FlutterConfig,
                   extension_m: float = float("nan"),
                   aero: PistonAerodynamics | None = None) -> FlutterPointResult:
-    """Flutter point of a modal basis at one altitude and angle of attack (SPEC section 7).
+    """Flutter point of a modal basis at one altitude and angle of attack (docs/method.md §7).
 
     Parameters
     ----------

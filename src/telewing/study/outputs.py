@@ -37,7 +37,7 @@ import numpy as np
 
 from ..equivalence.wing import build_equivalent_model
 from ..fem.dofs import build_dof_map
-from ..io.flutter_files import write_atomic
+from ..io.files import write_atomic
 from ..io.study_files import summary_record, write_flutter_csv, write_summary_json
 from ..io.vtu import write_vtu
 from .cache import settings_key

@@ -1,4 +1,5 @@
-"""The stages of the study as plain functions taking and returning frozen results (SPEC §1).
+"""The stages of the study as plain functions taking and returning frozen results
+(docs/method.md §1).
 
     mesh_stage            WingSettings                  -> WingMesh (gmsh, once)
     reference_stage       WingMesh, Config              -> ReferenceResult   (e = extension_min)
@@ -65,7 +66,7 @@ def translations(dofmap: DofMap, field: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ReferenceResult:
-    """The contact reference at the reference extension (SPEC section 3).
+    """The contact reference at the reference extension (docs/method.md §3).
 
     Attributes
     ----------
@@ -285,7 +286,8 @@ def state_stage(wing: WingMesh, extension_m: float, parameters: RodParameters,
 
 @dataclass(frozen=True)
 class IdentificationStageResult:
-    """Identified rod parameters and the correlation at the reference extension (SPEC §5-6).
+    """Identified rod parameters and the correlation at the reference extension
+    (docs/method.md §5-6).
 
     Attributes
     ----------

@@ -241,7 +241,7 @@ def rod_chain_frequency_parameters(n_rods: int, n_modes: int) -> np.ndarray:
 
     The chain runs along :data:`ROD_AXIS` from the origin; node 0 is fixed, and every other node
     is kept on the axis by ``u_y = 2 u_x``, ``u_z = 2 u_x`` (linear constraints), since rods have
-    neither stiffness nor (SPEC mass) inertia across their axis.
+    neither stiffness nor (docs/method.md §4 mass) inertia across their axis.
     """
     s = np.linspace(0.0, ROD_LENGTH_M, n_rods + 1)
     nodes = s[:, None] * ROD_AXIS[None, :]

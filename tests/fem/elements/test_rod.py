@@ -1,4 +1,4 @@
-"""Element contracts of the 2-node rod (SPEC section 4)."""
+"""Element contracts of the 2-node rod (docs/method.md §4)."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from telewing.fem.elements import rod
 from telewing.fem.materials import IsotropicMaterial
 
 MAT = IsotropicMaterial(7.4e9, 0.3, 7850.0, "rod")
-AREA = 1e-6  # 1 mm^2, the SPEC default
+AREA = 1e-6  # 1 mm^2, the default (docs/method.md §4)
 
 
 def random_rods(n: int, seed: int = 0) -> np.ndarray:
@@ -57,7 +57,8 @@ def test_symmetric_rank_one_stiffness():
 
 
 def test_mass_of_rigid_translation():
-    """SPEC M_e = T^T m_e T: mass rho A l (c . d)^2 in direction d; "isotropic": rho A l."""
+    """docs/method.md §4: M_e = T^T m_e T, mass rho A l (c . d)^2 in direction d;
+    "isotropic": rho A l."""
     xyz = random_rods(30, seed=4)
     c, length = rod.direction_cosines(xyz)
     rho_al = MAT.density_kgm3 * AREA * length

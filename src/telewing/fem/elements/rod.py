@@ -1,4 +1,4 @@
-"""Two-node rod (truss) element: axial force only, exactly as SPEC section 4.
+"""Two-node rod (truss) element: axial force only, exactly as docs/method.md §4.
 
 Local matrices on the axial displacements (u_1, u_2) of a rod of length l, area A:
 
@@ -14,7 +14,7 @@ Consequence of the literal ``M_e = T^T m_e T`` (the default, ``translational_mas
 the rod's mass acts only along its axis. A rigid translation d (unit vector) of the rod has the
 kinetic mass ``rho A l (c . d)^2``, which is the full ``rho A l`` only along the axis and zero
 across it; the model's total mass thus depends on the direction in which it is measured. For the
-contact rods of SPEC section 4 (A = 1 mm^2, l ~ h < 1 mm) this mass is negligible (2e-6 kg
+contact rods of docs/method.md §4 (A = 1 mm^2, l ~ h < 1 mm) this mass is negligible (2e-6 kg
 for a steel rod of l = 0.25 mm), and a rod carries no transverse stiffness either, so the
 transverse motion of its nodes is always carried by the parts it connects. The option
 ``translational_mass="isotropic"`` gives the usual consistent ("coupled") mass of a bar in every
@@ -23,7 +23,7 @@ direction.
 
 References
 ----------
-SPEC section 4 (telewing); J. S. Przemieniecki, Theory of Matrix Structural Analysis,
+docs/method.md §4 (telewing); J. S. Przemieniecki, Theory of Matrix Structural Analysis,
 McGraw-Hill, 1968 (pin-jointed bar stiffness and consistent bar mass).
 """
 
@@ -86,7 +86,7 @@ def stiffness_mass(
     material : IsotropicMaterial
         Young's modulus E [Pa] and density rho [kg/m^3].
     translational_mass : {"axial", "isotropic"}
-        ``"axial"`` (default, SPEC section 4): ``M_e = T^T m_e T``, mass along the axis only.
+        ``"axial"`` (default, docs/method.md §4): ``M_e = T^T m_e T``, mass along the axis only.
         ``"isotropic"``: ``rho A l [[I/3, I/6], [I/6, I/3]]``, mass in every direction.
 
     Returns

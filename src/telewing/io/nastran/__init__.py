@@ -1,10 +1,10 @@
 """Nastran bulk data deck of a structural model and its SOL 145 piston-theory flutter deck.
 
-SPEC section 8 asks for "the equivalent model with its flutter deck as a Nastran bulk data file".
+docs/method.md §8 asks for "the equivalent model with its flutter deck as a Nastran bulk data file".
 :func:`write_equivalent_deck` writes one deck per morph state: the rod-equivalent structure of
 :func:`telewing.equivalence.wing.build_equivalent_model` (GRID, CQUAD4 / CTRIA3 / CHEXA / CPENTA /
 CROD, PSHELL / PSOLID / PROD, MAT1, SPC1, MPC), the modal solution (EIGRL) and the flutter set-up
-of SPEC section 7 at one flight condition (AERO, CAERO5 + PAERO5 piston-theory strips, AEFACT,
+of docs/method.md §7 at one flight condition (AERO, CAERO5 + PAERO5 piston-theory strips, AEFACT,
 SPLINE1 on a SET1, MKAERO1, FLFACT, FLUTTER PKNL), with its executive and case control, so that it
 runs as is in MSC / NX Nastran SOL 145. ``docs/nastran.md`` maps every card to telewing and lists
 what the deck does not represent.

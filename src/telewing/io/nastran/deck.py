@@ -15,7 +15,7 @@ import numpy as np
 
 from ... import __version__
 from ...flutter.wing import spline_nodes, wing_planform
-from ..flutter_files import write_atomic
+from ..files import write_atomic
 from .flutter_cards import (
     EIGC_SID,
     add_flutter,

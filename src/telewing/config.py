@@ -41,6 +41,7 @@ from typing import Any
 from .contact.wing import CHORDWISE_LIMITERS, SLAVE_SIDES, SPANWISE_LOCKS, SupportSettings
 from .equivalence.fitness import DEFAULT_MEASURE, MEASURES
 from .fem.materials import IsotropicMaterial
+from .flutter.methods import FLUTTER_METHODS
 from .geometry.settings import (
     _MATERIAL_UNITS,
     PRESETS,
@@ -300,7 +301,7 @@ class FlutterConfig:
     n_modes: int = study_setting(10, "-", "Modes of the flutter equation (the first N).",
                                  1, 200)
     method: str = study_setting("pk", "-", "PK method (Nastran form) or p-method.",
-                                choices=("pk", "p"))
+                                choices=tuple(FLUTTER_METHODS))
     tracking: str = study_setting("mac", "-", "Mode tracking correlation.",
                                   choices=("mac", "mac_pole"))
     n_span_panels: int = study_setting(40, "-", "Panels spanwise (uniform) on the exposed "

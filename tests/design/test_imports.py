@@ -1,4 +1,4 @@
-"""The package's import graph: no cycle, no upward import (docs/design.md).
+"""The package's import graph: no cycle, no upward import (README, "Repository layout").
 
 Every ``import`` and ``from ... import`` of every module counts, also the ones inside functions
 (a lazy import that closes a cycle is still a cycle: the two modules cannot be read or changed

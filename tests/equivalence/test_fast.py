@@ -219,7 +219,7 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
     monkeypatch.setattr(deflated_cg, "solve", spy)
     u_pcg = fm.output_displacements(PARAMS)
     assert len(seen) == 1 and seen[0].all()  # every set of PARAMS converges by PCG here
-    u_wood = replace(fm, krylov=False).output_displacements(PARAMS)
+    u_wood = replace(fm, _solver=replace(fm._solver, start=None)).output_displacements(PARAMS)
     # both pass the 1e-8 residual check against the same system: they differ by at most 2e-8
     assert np.all(np.linalg.norm(u_pcg - u_wood, axis=1) <= 2e-8 * np.linalg.norm(u_wood, axis=1))
     # a PCG that reaches nothing hands every set to the Woodbury update: same answers

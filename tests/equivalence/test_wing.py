@@ -12,6 +12,7 @@ from telewing.contact.reference import (
     reference_modes,
     reference_static,
 )
+from telewing.equivalence.fast import CholeskyUpdate
 from telewing.equivalence.fitness import focus_dofs
 from telewing.equivalence.pso import PSOSettings
 from telewing.equivalence.rods import LENGTH_TOLERANCE, RodParameters
@@ -113,7 +114,7 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
     fast = fitness.fast
     assert fast.update == "woodbury" and not fast.distorted_blocks
     assert fast.output == "dense"
-    schur = replace(fast, _woodbury=None)  # the same set-up through the dense Schur solve
+    schur = replace(fast, _solver=CholeskyUpdate())  # the same set-up, dense Cholesky solve
     # the paper-size path: PARDISO Schur complement, no Q_oJ, back-substitution per batch;
     # prepared from the layout alone, as the study does (no reference K and M in memory)
     layout = contact_layout(ref.model)

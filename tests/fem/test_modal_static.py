@@ -108,9 +108,13 @@ def test_dense_path_is_accurate_for_thin_shells(monkeypatch):
     lam_s, b_s = eigen_and_bound(sparse)
     assert np.all(np.abs(lam_d - lam_s) <= b_d + b_s + 8 * np.finfo(float).eps * lam_d)
     # the sharper Kato-Temple bound ||r||^2 / gap (same reference) for the modes whose both
-    # neighbours were computed: it measures 1.5e-6 relative on mode 1 here, where the two
-    # paths agree to 1e-7
+    # neighbours were computed
     gap = np.minimum(np.diff(lam_d, prepend=0.0), np.diff(lam_d, append=np.inf))[:-1]
     quad = (b_d[:-1] ** 2 + b_s[:-1] ** 2) / gap
     assert np.all(np.abs(lam_d - lam_s)[:-1] <= quad + 8 * np.finfo(float).eps * lam_d[:-1])
-    assert np.all(quad / lam_d[:-1] < 1e-5)
+    # ...and the bounds are tight enough to mean something: 1e-4 on lambda (5e-5 on the
+    # frequency). Measured on mode 1 (2026-12-17): 8.1e-6 to 1.18e-5, varying from call to
+    # call (ARPACK draws a new start vector on every call in a process, and under load MKL's
+    # PARDISO runs on fewer threads); the earlier limit of 1e-5 sat inside that spread and
+    # failed one run in several on a loaded machine.
+    assert np.all(quad / lam_d[:-1] < 1e-4)

@@ -19,9 +19,8 @@ from telewing.flutter.wing import spline_nodes, wing_modal_basis
 from telewing.study import run_study
 from telewing.study.flutter_stage import flutter_point
 from telewing.study.runner import (
-    IDENTIFICATION_METHOD_SETTINGS,
-    STAGE_SETTINGS,
     aero_key,
+    check_key,
     flutter_state,
     point_key,
     stage_keys,
@@ -89,21 +88,68 @@ def test_every_flutter_setting_is_covered_and_changed():
         assert getattr(defaults, name) != value, name
 
 
-def _declared(name: str) -> bool:
-    names = {n for names in (*STAGE_SETTINGS.values(), *IDENTIFICATION_METHOD_SETTINGS.values())
-             for n in names}
-    return name in names or name.partition(".")[0] in names
+def _all_keys(config) -> dict[str, str]:
+    """Every key of one state (e = 1500 mm) and one point of it (20 km, 0 deg)."""
+    keys = stage_keys(config)
+    s = state_key(config, keys["identification"], 1.5)
+    return {**keys, "state": s, "check": check_key(config, keys["identification"], 1.5),
+            "aero": aero_key(config, s), "point": point_key(config, s, 20e3, 0.0)}
 
 
-def test_every_setting_of_a_cached_stage_is_declared_by_a_stage():
-    """A setting added to a table later must be declared, or changing it would reuse stale
-    results. [study] enters the keys as extensions and flight conditions; [output] is not
-    cached."""
+def _other_values(value, field):
+    """Different values of a setting of this type (its choices, a flip, small steps)."""
+    choices = field.metadata.get("choices")
+    if choices:
+        return [c for c in choices if c != value][:1]
+    if isinstance(value, bool):
+        return [not value]
+    if isinstance(value, int):
+        return [value + 1, value - 1]
+    if isinstance(value, float):
+        return [value * 1.001, value * 0.999] if value else [1e-3]
+    if isinstance(value, str) and value.isdigit():  # a NACA designation
+        return [value[:-1] + str((int(value[-1]) + 1) % 10)]
+    return []
+
+
+def _changed_table(config, table, name, values):
+    """``config`` with ``[table] name`` set to the first of ``values`` that is valid."""
+    for other in values:
+        try:
+            return dataclasses.replace(config, **{table: dataclasses.replace(
+                getattr(config, table), **{name: other})})
+        except ValueError:
+            continue
+    return None
+
+
+def test_every_setting_of_a_cached_stage_moves_a_key():
+    """Keys are derived from the settings objects the stages take: a setting of the cached
+    tables that no stage reads would move no key, and changing it would reuse stale results.
+    [study] enters the keys as extensions and flight conditions; [output] is not cached; the
+    mesh overrides (a mapping) reach the mesh key through the mesh settings they resolve to."""
+    config = config_from_dict(SMALL)
+    base = _all_keys(config)
+    checked = 0
     for table, cls in SECTIONS.items():
         if table in ("study", "output"):
             continue
         for f in dataclasses.fields(cls):
-            assert _declared(f"{table}.{f.name}"), f"[{table}] {f.name} is read by no stage"
+            values = _other_values(getattr(getattr(config, table), f.name), f)
+            start, ref = config, base
+            if table == "identification" and f.name.startswith("given_"):
+                start = dataclasses.replace(config, identification=dataclasses.replace(
+                    config.identification, method="given"))
+                ref = _all_keys(start)
+            changed = _changed_table(start, table, f.name, values)
+            if changed is None:
+                continue
+            if table == "mesh" and changed.wing_settings() == config.wing_settings():
+                continue  # the preset under SMALL's overrides resolves to the same mesh
+            moved = {k for k, v in _all_keys(changed).items() if v != ref[k]}
+            assert moved, f"[{table}] {f.name} is read by no stage"
+            checked += 1
+    assert checked > 50
 
 
 @pytest.mark.parametrize("name", sorted(FLUTTER_CHANGES))
@@ -181,7 +227,7 @@ def test_recomputed_points_use_the_basis_of_the_changed_settings(base, tmp_path)
         model = result.wing.at_extension(state.extension_m)
         basis = state_basis(model, state.mode_shapes_m, state.frequencies_hz, changed.flutter)
         h, a = conditions[k % len(conditions)]
-        expected = flutter_point(basis, state.planform, h, a, changed.flutter)
+        expected = flutter_point(basis, state.planform, h, a, changed.flutter)  # the table
         assert _speed(p) == pytest.approx(_speed(expected), rel=1e-12)
         assert np.allclose(p.result.eigenvalues, expected.result.eigenvalues, rtol=1e-12)
     assert [_speed(p) for p in result.points] != [_speed(p) for p in base["result"].points]

@@ -8,7 +8,12 @@ from telewing.config import Config
 from telewing.equivalence.rods import RodParameters
 from telewing.flutter.pk import solve_pk
 from telewing.study.flutter_stage import condition_system, flutter_point, state_aerodynamics
-from telewing.study.stages import mesh_stage, state_stage
+from telewing.study.settings import (
+    IdentificationStageSettings,
+    ReferenceSettings,
+    StateSettings,
+)
+from telewing.study.stages import mesh_stage, state_stage, with_flutter_basis
 
 #: The default study's identified rods (coarse preset, 50 x 50 swarm, seed 0; summary.json).
 IDENTIFIED = RodParameters(153922.5625e6, 1.0e-3, 6.400707193)
@@ -18,7 +23,8 @@ IDENTIFIED = RodParameters(153922.5625e6, 1.0e-3, 6.400707193)
 def state_1750():
     config = Config()
     wing = mesh_stage(config.wing_settings())
-    return config, state_stage(wing, 1.75, IDENTIFIED, config)
+    state = state_stage(wing, 1.75, IDENTIFIED, StateSettings.of(config))
+    return config, with_flutter_basis(state, wing, config.flutter)
 
 
 def test_crossing_next_to_a_real_root_is_refined(state_1750):
@@ -58,8 +64,8 @@ def test_given_rod_parameters_skip_the_swarm_and_are_correlated():
     assert config.identification.given_youngs_modulus_pa == pytest.approx(153922.5625e6)
     config = replace(config, modes=replace(config.modes, n_modes=10))
     wing = mesh_stage(config.wing_settings())
-    ref = reference_stage(wing, config)
-    res = identification_stage(wing, ref, config)
+    ref = reference_stage(wing, ReferenceSettings.of(config))
+    res = identification_stage(wing, ref, IdentificationStageSettings.of(config))
     assert res.parameters == IDENTIFIED and res.n_evaluations == 0
     eq = build_equivalent_model(wing.at_extension(ref.extension_m), IDENTIFIED)
     out = focus_dofs(eq.dofmap, wing.at_extension(1.0).mesh.node_sets["focus"])

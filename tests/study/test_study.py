@@ -278,11 +278,11 @@ def test_a_bound_warning_of_the_identification_reaches_every_flutter_point(study
     from telewing.equivalence.identify import bound_notes
     from telewing.equivalence.rods import RodParameters
     from telewing.io.study_files import summary_record
-    from telewing.study.stages import identification_settings
+    from telewing.study.settings import swarm_settings
 
     result = study["result"]
     notes = bound_notes(RodParameters(1.0e7, 1.0e-3, 4.0),
-                        identification_settings(study["config"]).bounds)
+                        swarm_settings(study["config"]).bounds)
     assert len(notes) == 2
     ident = dataclasses.replace(result.identification, notes=notes)
     summary = summary_record(dataclasses.replace(result, identification=ident))
@@ -291,7 +291,7 @@ def test_a_bound_warning_of_the_identification_reaches_every_flutter_point(study
     assert [w for w in summary["warnings"] if "bound of the search box" in w] == list(notes)
     # this small run's own swarm (8 x 6): its notes are checked against its parameters
     own = bound_notes(result.identification.parameters,
-                      identification_settings(study["config"]).bounds)
+                      swarm_settings(study["config"]).bounds)
     assert set(own) <= set(result.identification.notes)
     plain = summary_record(result)
     assert all(r["warnings"][:len(own)] == list(own) for r in plain["flutter"])

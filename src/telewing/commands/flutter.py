@@ -25,12 +25,12 @@ from ..aero.panels import WingPlanform
 from ..aero.piston import PistonTheory, PistonTheoryValidityWarning
 from ..config import AOA_LIMIT_RAD
 from ..flutter import (
+    FLUTTER_METHODS,
     find_flutter_points,
+    flutter_method,
     flutter_system,
     merge_coincident_points,
     refine_flutter_points,
-    solve_p_method,
-    solve_pk,
 )
 from ..flutter.basis import ModalBasis
 from ..flutter.points import HUMP_PEAK_G
@@ -74,7 +74,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     p.add_argument("--n-modes", type=int, default=None, metavar="N",
                    help="use the first N modes (default: all in the file)")
-    p.add_argument("--method", choices=("pk", "p"), default="pk",
+    p.add_argument("--method", choices=tuple(FLUTTER_METHODS), default="pk",
                    help="PK method (Hassig determinant iteration; default) or p-method")
     speed = p.add_mutually_exclusive_group()
     speed.add_argument("--mach", type=float, nargs=3, metavar=("MIN", "MAX", "N"),
@@ -225,11 +225,11 @@ def run(args) -> int:
     if error:
         return _fail(error)
 
-    solve = solve_pk if args.method == "pk" else solve_p_method
+    method = flutter_method(args.method)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PistonTheoryValidityWarning)
         try:
-            result = solve(system, speeds, tracking=args.tracking)
+            result = method.solve(system, speeds, tracking=args.tracking)
         except ValueError as exc:
             return _fail(str(exc))
     for w in caught:

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
+from ..fem.kinds import element_kind
 from ..geometry import PRESETS, build_wing_mesh, preset
 from ..geometry.quality import mesh_quality
 from ..io.vtu import part_names, write_vtu
 from ._common import fail, make_out_dir
-
-#: Short element-kind labels for the report.
-_SHORT = {"quad4_shell": "quad", "tri3_shell": "tri", "hex8": "hex", "wedge6": "wedge",
-          "rod2": "rod"}
 
 
 def register(subparsers) -> None:
@@ -65,7 +62,7 @@ def run(args) -> int:
           f"{'max AR':>7s}")
     names = part_names(mesh)
     for q in mesh_quality(mesh):
-        kinds = ", ".join(f"{n} {_SHORT[k]}" for k, n in q.element_counts.items())
+        kinds = ", ".join(f"{n} {element_kind(k).label}" for k, n in q.element_counts.items())
         print(f"{names.index(q.part):2d} {q.part:16s} {kinds:28s} {q.n_nodes:7d} "
               f"{q.min_scaled_jacobian:7.3f} {q.max_aspect_ratio:7.2f}")
     print("\nface sets (faces): " + ", ".join(f"{k} {f.n_faces}"

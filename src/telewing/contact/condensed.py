@@ -22,7 +22,7 @@ with ``q_j = w_j [j in R] (G_r u_r)_j - p_j`` on the rows T = closed + R,
 R ``p = 0``, i.e. ``G_r u_r = q / w``. With the contact compliance ``H = G_r K_0^-1 G_r^T``
 (dense, n_s x n_s, computed once: with PARDISO from the dense Schur complement ``S_0`` of
 ``K_0`` on the columns c of ``G_r``, ``H = G_c S_0^-1 G_c^T``, see
-:mod:`telewing.contact.schur`; otherwise by block solves) and ``b = G_r K_0^-1 f_r`` every
+:mod:`telewing.fem.condensation`; otherwise by block solves) and ``b = G_r K_0^-1 f_r`` every
 iteration solves one dense symmetric system on the rows T only,
 
     (H_TT - diag(open_T and R_T / w_T)) q_T = where(closed_T, h_T - b_T, -b_T),
@@ -47,12 +47,12 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from ..fem.condensation import compliance_by_schur, compliance_by_solves
 from ..fem.constraints import LinearConstraints, Prescribed, build_reduction
 from ..fem.dofs import DofMap
 from ..fem.linsolve import Factorization, available_backends, factorize
 from .mortar import MortarCoupling
 from .rows import all_contact_rows
-from .schur import schur_complement
 
 #: Right-hand-side columns per block solve when forming the compliance H.
 BLOCK_COLUMNS = 128
@@ -194,30 +194,6 @@ class CondensedContact:
         self.fac.close()
 
 
-def _compliance_by_solves(fac: Factorization, g_r: sp.csr_matrix, block: int) -> np.ndarray:
-    """``H = G_r K_0^-1 G_r^T`` by block solves with the factor (any backend)."""
-    n_s = g_r.shape[0]
-    g_rt = g_r.T.tocsc()
-    out = np.empty((n_s, n_s))
-    for start in range(0, n_s, block):
-        stop = min(start + block, n_s)
-        out[:, start:stop] = g_r @ fac.solve(g_rt[:, start:stop].toarray())
-    return 0.5 * (out + out.T)
-
-
-def _compliance_by_schur(k0: sp.csr_matrix, g_r: sp.csr_matrix) -> np.ndarray:
-    """``H = G_c S_0^-1 G_c^T`` from the Schur complement ``S_0`` of ``K_0`` on the columns c
-    of the contact rows (``K_0^-1`` restricted to c is ``S_0^-1``); PARDISO only."""
-    cols = np.unique(g_r.indices)
-    s0 = schur_complement(k0, cols)
-    chol = sla.cholesky(s0, lower=True, overwrite_a=True, check_finite=False)
-    g_c = g_r[:, cols].toarray()
-    y = sla.solve_triangular(chol, g_c.T, lower=True, overwrite_b=True, check_finite=False)
-    del chol
-    out = y.T @ y
-    return 0.5 * (out + out.T)
-
-
 def condense_contact(
     k: sp.spmatrix,
     f: np.ndarray,
@@ -328,7 +304,7 @@ def _factor_and_test(k0, g_r, f_r, backend, block_columns):
     if backend == "pardiso":
         # the Schur complement's partial factorization first, so that only one PARDISO
         # factor is in memory at a time
-        compliance = _compliance_by_schur(k0, g_r)
+        compliance = compliance_by_schur(k0, g_r)
         t2 = time.perf_counter()
         fac = factorize(k0, positive_definite=True, backend=backend)
         t3 = time.perf_counter()
@@ -336,7 +312,7 @@ def _factor_and_test(k0, g_r, f_r, backend, block_columns):
     else:
         fac = factorize(k0, positive_definite=True, backend=backend)
         t2 = time.perf_counter()
-        compliance = _compliance_by_solves(fac, g_r, block_columns)
+        compliance = compliance_by_solves(fac, g_r, block_columns)
         t3 = time.perf_counter()
         t_fac, t_comp = t2 - t1, t3 - t2
     x0 = fac.solve(f_r)

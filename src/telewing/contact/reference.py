@@ -10,13 +10,19 @@ import scipy.sparse as sp
 
 from ..fem.assembly import assemble
 from ..fem.dofs import DofMap, build_dof_map
-from ..fem.loads import pressure_load
 from ..fem.modal import ModalSolution
 from ..geometry.model import WingModel
 from .modal import contact_modes
 from .mortar import MortarCoupling
 from .solve import ContactSolution, solve_contact
-from .wing import DEFAULT_SUPPORTS, SupportSettings, WingSupports, wing_couplings, wing_supports
+from .wing import (
+    DEFAULT_SUPPORTS,
+    SupportSettings,
+    WingSupports,
+    lower_skin_load,
+    wing_couplings,
+    wing_supports,
+)
 
 
 @dataclass(frozen=True)
@@ -42,10 +48,9 @@ class ContactLayout:
     supports: WingSupports
 
     def lower_skin_pressure(self, pressure_pa: float = 1.0) -> np.ndarray:
-        """Consistent load of a uniform pressure on the lower skin, pushing up [N], (n_dofs,)."""
-        nodes = self.model.mesh.nodes_m
-        return sum(pressure_load(nodes, self.dofmap, faces, pressure_pa)
-                   for faces in self.model.face_sets["lower_skin"].arrays())
+        """Consistent load of a uniform pressure on the lower skin, pushing up [N], (n_dofs,)
+        (:func:`telewing.contact.wing.lower_skin_load`)."""
+        return lower_skin_load(self.model, self.dofmap, pressure_pa)
 
 
 @dataclass(frozen=True)

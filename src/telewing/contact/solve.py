@@ -16,6 +16,7 @@ the closed rows and factorizes the whole model again in every iteration.
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -29,6 +30,8 @@ from ..fem.static import solve_static
 from .condensed import condense_contact
 from .mortar import MortarCoupling
 from .rows import normal_constraints
+
+log = logging.getLogger(__name__)
 
 #: Ways of solving the linear problem of each active-set iteration.
 METHODS = ("condensed", "refactor")
@@ -198,6 +201,8 @@ def solve_contact(
         cond = condense_contact(k, f, dofmap, couplings, prescribed, constraints,
                                 backend=backend, nodes_m=nodes_m, **extra)
         timings.update(cond.timings_s)
+        log.debug("contact condensed: %s; %s", cond.note,
+                  ", ".join(f"{k} {v:.2f} s" for k, v in cond.timings_s.items()))
         timings["setup"] = time.perf_counter() - t_start
         used = cond.fac.backend
     history: list[tuple[int, int]] = []
@@ -230,6 +235,8 @@ def solve_contact(
                 new_closed, n_changed = _update(closed, states, scale_u)
             history.append((int(sum(s.sum() for s in closed)), n_changed))
             times.append(time.perf_counter() - t_it)
+            log.debug("active-set iteration %d: %d closed, %d changing (%.2f s)", len(history),
+                      history[-1][0], n_changed, times[-1])
             if n_changed == 0:
                 break
             closed = new_closed

@@ -29,6 +29,7 @@ import scipy.sparse as sp
 
 from ..fem.constraints import LinearConstraints, Prescribed, fix
 from ..fem.dofs import DofMap
+from ..fem.loads import pressure_load
 from ..geometry.model import WingModel
 from .mortar import MortarCoupling, mortar_coupling
 from .rows import directional_constraints
@@ -91,6 +92,15 @@ def wing_couplings(model: WingModel, slave_side: str = "wing") -> dict[str, Mort
         slave, master = (a, b) if slave_side == "wing" else (b, a)
         out[key] = mortar_coupling(model.mesh.nodes_m, slave, master)
     return out
+
+
+def lower_skin_load(model: WingModel, dofmap: DofMap, pressure_pa: float = 1.0) -> np.ndarray:
+    """Consistent load of a uniform pressure ``pressure_pa`` [Pa] on the wing's lower skin,
+    pushing up (the static case of docs/method.md §2) [N], shape (n_dofs,). The contact
+    reference and the rod model use the same load (same DOF map)."""
+    nodes = model.mesh.nodes_m
+    return sum(pressure_load(nodes, dofmap, faces, pressure_pa)
+               for faces in model.face_sets["lower_skin"].arrays())
 
 
 @dataclass(frozen=True)

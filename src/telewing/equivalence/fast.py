@@ -43,7 +43,8 @@ with ``U = [U_rods; U_P]`` and ``D = diag(E A / l, -k_0)`` (the springs removed 
 
 (Woodbury 1950; Hager, SIAM Review 31, 1989), a dense solve of size ``n_rods + 9`` instead
 of ``n_J``. The capacitance matrix is singular exactly when the rod model is (matrix
-determinant lemma); a pivot ratio below :data:`SINGULAR_PIVOT_RATIO`, or a residual of the
+determinant lemma); a pivot of its springs block below
+:data:`telewing.equivalence.woodbury.SPRING_PIVOT_TOLERANCE`, or a residual of the
 interface equations still above 1e-8 relative after three steps of iterative refinement
 (the subtraction of the regularisation loses digits when the rods are soft), reports NaN.
 With many rods (fine meshes) the Schur path (``update="schur"``, the default) is cheaper.
@@ -69,6 +70,7 @@ distorted. See :mod:`telewing.equivalence.wing` for why the telescopic wing uses
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -77,16 +79,17 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from ..contact.schur import pardiso_available, schur_complement
 from ..fem.assembly import assemble, scatter
+from ..fem.condensation import Condensation, SingularRestError, condense
 from ..fem.constraints import LinearConstraints, Prescribed, Reduction, build_reduction
-from ..fem.dense import matmul, symmetrize_inplace
+from ..fem.dense import SINGULAR_PIVOT_RATIO, matmul
 from ..fem.dofs import DofMap
 from ..fem.elements import block_matrices
 from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
-from ..fem.linsolve import Factorization, factorize
+from ..fem.kinds import element_kind
 from ..fem.materials import IsotropicMaterial
-from ..fem.mesh import ELEMENT_KINDS, ElementBlock, Mesh
+from ..fem.mesh import ElementBlock, Mesh
+from ..fem.mkl import pardiso_available
 from . import deflated_cg
 from .fitness import MEASURES
 from .rods import DEFAULT_AREA_M2, RodInterface, generate_rods, shift_directions
@@ -100,15 +103,12 @@ from .woodbury import (
     spread_triplet,
 )
 
+log = logging.getLogger(__name__)
+
 #: Default BLAS threads of the dense interface factorizations (needs threadpoolctl; without it
-#: the BLAS default applies). Measured on the shared 2-core machine: OpenBLAS's two threads made a
-#: 161 x 161 Cholesky 80 times slower than one thread (24 ms instead of 0.3 ms) and a 2419 x 2419
-#: one three times slower under load (0.68 s instead of 0.23 s); on an idle machine two threads
-#: win by at most 1.4x from ~2000 DOFs on.
+#: the BLAS default applies): one, because two threads made small factorizations many times
+#: slower on a shared 2-core machine (measurements: docs/equivalence.md, "Large interfaces").
 DENSE_BLAS_THREADS = 1
-#: Pivot ratio ``min / max`` of the interface Cholesky factor below which the rod model is
-#: treated as singular (a mechanism) and its response reported as NaN.
-SINGULAR_PIVOT_RATIO = 1.0e-12
 #: Relative residual of the interface equations above which a Woodbury solution counts as
 #: singular (NaN).
 WOODBURY_RESIDUAL = 1.0e-8
@@ -168,6 +168,240 @@ def _as_parameter_array(params) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+class _InterfaceSystem:
+    """The condensed interface system ``K_J(p) u_J = b(p)`` without its rods (module docstring).
+
+    Attributes
+    ----------
+    cond : Condensation
+        The rod-free reduced stiffness condensed onto J (:mod:`telewing.fem.condensation`).
+    g_j : ndarray, shape (n_j,)
+        Condensed load ``f_J - K_JR K_RR^-1 f_R`` [N].
+    f_j, f_r : ndarray, shapes (n_j,), (n_r,)
+        The reduced load on J and on R [N].
+    s_of : int ndarray, shape (n_dofs,)
+        Position of a global DOF in ``s_dofs`` (-1: not touched by the parameters).
+    t_sj : csr_matrix, shape (n_s, n_j)
+        Reduction rows of the S DOFs on J.
+    u0_s : ndarray, shape (n_s,)
+        Prescribed part of the S DOFs [m].
+    """
+
+    cond: Condensation
+    g_j: np.ndarray
+    f_j: np.ndarray
+    f_r: np.ndarray
+    s_of: np.ndarray
+    t_sj: sp.csr_matrix
+    u0_s: np.ndarray
+
+    def back_substitute(self, u_j: np.ndarray) -> np.ndarray:
+        """``u_R`` (n_r, q) of interface solutions ``u_j`` (n_j, q)."""
+        return self.cond.back_substitute(self.f_r, u_j)
+
+    def rhs(self, rods: Sequence[RodsOnJ], cols) -> np.ndarray:
+        """Right-hand sides ``g_J - U_r^T k_r c0`` of columns ``cols``, shape (n_j, q)."""
+        return np.column_stack([self.g_j - rods[c].u_rj.T @ (rods[c].k * rods[c].c0)
+                                for c in cols])
+
+    def residual(self, rods: Sequence[RodsOnJ], cols, rhs: np.ndarray, u: np.ndarray,
+                 full_system: bool):
+        """``b - K_J u`` of columns ``cols`` (rhs (n_j, q), u (n_j, q)) and, with
+        ``full_system``, the back-substituted u_R: the residual of the full sparse system after
+        u_R equals the condensed one and needs no dense S_JJ."""
+        rods_q = [rods[c] for c in cols]
+        if full_system:
+            ur = self.back_substitute(u)
+            r = (self.f_j[:, None] - self.cond.k_rj.T @ ur - self.cond.k_jj @ u
+                 - rod_forces(rods_q, u, True))
+            return r, ur
+        return rhs - matmul(self.cond.schur, u) - rod_forces(rods_q, u, False), None
+
+
+@dataclass(frozen=True)
+class RodsOnJ:
+    """The rods of one parameter set on the interface DOFs J.
+
+    Attributes
+    ----------
+    u_rj : csr_matrix, shape (n_rods, n_j)
+        Elongation rows (the direction cosines on the wing node, their negatives on the middle
+        node).
+    k : ndarray, shape (n_rods,)
+        Axial stiffness ``E A / l`` [N/m].
+    c0 : ndarray, shape (n_rods,)
+        Elongations from the prescribed displacements [m].
+    """
+
+    u_rj: sp.csr_matrix
+    k: np.ndarray
+    c0: np.ndarray
+
+
+def rod_forces(rods: Sequence[RodsOnJ], u: np.ndarray, with_prescribed: bool) -> np.ndarray:
+    """``U_r^T k_r (U_r u [+ c0])`` per column of ``u`` (n_j, q); one RodsOnJ per column."""
+    out = np.empty_like(u)
+    for q, r in enumerate(rods):
+        e = r.u_rj @ u[:, q]
+        out[:, q] = r.u_rj.T @ (r.k * (e + r.c0 if with_prescribed else e))
+    return out
+
+
+# --------------------------------------------------------------------- interface solvers
+# One parameter set's interface system is solved by one of three strategies, chosen once in
+# :func:`_interface_solver`: a dense Cholesky of S_JJ plus the parameters' stiffness
+# (``update="schur"``), the Woodbury rod update of a regularised inverse of S_JJ
+# (``update="woodbury"``), or deflated PCG preconditioned by that inverse with the Woodbury
+# update for the sets it does not solve (``update="woodbury"`` with ``krylov``).
+
+
+@dataclass(frozen=True, eq=False)
+class CholeskyUpdate:
+    """Per set: ``S_JJ + T_SJ^T K_S(p) T_SJ`` formed and factored (dense Cholesky)."""
+
+    name = "schur"
+    krylov = False
+
+    def solve(self, model: FastRodModel, p: np.ndarray):
+        """``u_J`` (n_j, n), NaN columns where singular; no u_R."""
+        system = model._system
+        u_j = np.full((model.n_interface_dofs, p.shape[0]), np.nan)
+        with blas_limit(model.blas_threads):
+            for i, row in enumerate(p):
+                k_s = model.parameter_stiffness(*row)
+                upd = (system.t_sj.T @ k_s @ system.t_sj).tocoo()
+                upd.sum_duplicates()
+                a = system.cond.schur.copy()
+                a[upd.row, upd.col] += upd.data
+                b = system.g_j - system.t_sj.T @ (k_s @ system.u0_s)
+                try:
+                    c, low = sla.cho_factor(a, lower=True, overwrite_a=True, check_finite=False)
+                except np.linalg.LinAlgError:
+                    continue
+                piv = np.diag(c) ** 2
+                if not (piv.min() > SINGULAR_PIVOT_RATIO * piv.max()):
+                    continue
+                u_j[:, i] = sla.cho_solve((c, low), b, check_finite=False)
+        return u_j, None
+
+
+@dataclass(frozen=True, eq=False)
+class WoodburyUpdate:
+    """Per batch: the rods as a rank-``n_rods`` update of ``A = S_JJ + P`` (module docstring),
+    in groups whose capacitance factors fit :data:`CAPACITANCE_BATCH_BYTES`; optionally
+    deflated PCG first (``start``).
+
+    Attributes
+    ----------
+    inverse : RegularisedInverse
+        ``A^-1`` and the regularisation rows.
+    start : tuple (Z, S_JJ Z) or None
+        Deflated PCG's basis (orthonormal basis of ``A^-1 U_p^T``) and its image; None: no
+        PCG.
+    full_residual : bool
+        Check solutions against the full sparse system (``output="solve"``) instead of the
+        dense ``S_JJ``.
+    """
+
+    inverse: RegularisedInverse
+    start: tuple[np.ndarray, np.ndarray] | None
+    full_residual: bool
+    name = "woodbury"
+
+    @property
+    def krylov(self) -> bool:
+        return self.start is not None
+
+    def solve(self, model: FastRodModel, p: np.ndarray):
+        """``u_J`` (n_j, n) and, with ``full_residual``, ``u_R`` (n_r, n); NaN if singular."""
+        system = model._system
+        n = p.shape[0]
+        u_j = np.full((model.n_interface_dofs, n), np.nan)
+        u_r = np.full((system.cond.r.size, n), np.nan) if self.full_residual else None
+        rods = [model._rods_on_j(row) for row in p]
+        todo = np.arange(n)
+        if self.start is not None:
+            todo = self._krylov_group(model, rods, u_j, u_r)
+        n_p = self.inverse.u_p.shape[0]
+        group, held = [], 0
+        for i in todo:
+            size = 8 * (rods[i].k.size + n_p) ** 2
+            if group and held + size > CAPACITANCE_BATCH_BYTES:
+                self._woodbury_group(model, rods, group, u_j, u_r)
+                group, held = [], 0
+            group.append(int(i))
+            held += size
+        if group:
+            self._woodbury_group(model, rods, group, u_j, u_r)
+        return u_j, u_r
+
+    def _woodbury_group(self, model, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None):
+        """Solve columns ``cols`` by the Woodbury update into ``u_j`` / ``u_r`` in place."""
+        system = model._system
+        caps = [capacitance(self.inverse, rods[c].u_rj, rods[c].k, model.blas_threads)
+                for c in cols]
+        rhs = system.rhs(rods, cols)
+        cols = np.asarray(cols)
+
+        def residual(u, which):
+            return system.residual(rods, cols[which], rhs[:, which], u, self.full_residual)
+
+        uj, ur = solve_batch(self.inverse, caps, rhs, residual, tol=WOODBURY_RESIDUAL,
+                             max_refinements=WOODBURY_REFINEMENTS)
+        u_j[:, cols] = uj
+        if u_r is not None and ur is not None:
+            u_r[:, cols] = ur
+
+    def _krylov_group(self, model, rods, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
+        """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`); the
+        converged ones that pass the residual check are written into ``u_j`` / ``u_r``.
+        Returns the columns left for the Woodbury update."""
+        system = model._system
+        cols = np.arange(len(rods))
+        rhs = system.rhs(rods, cols)
+        z, sz = self.start
+
+        def apply_k(x, which):
+            return matmul(system.cond.schur, x) + rod_forces([rods[c] for c in which], x, False)
+
+        kz = [sz + r.u_rj.T @ (r.k[:, None] * (r.u_rj @ z)) for r in rods]
+        x, conv = deflated_cg.solve(apply_k, lambda r: matmul(self.inverse.ainv, r), z, kz,
+                                    rhs, tol=KRYLOV_TOL)
+        if conv.any():
+            c = cols[conv]
+            r, ur = system.residual(rods, c, rhs[:, c], x[:, c], self.full_residual)
+            good = np.linalg.norm(r, axis=0) <= WOODBURY_RESIDUAL * np.linalg.norm(rhs[:, c],
+                                                                                    axis=0)
+            u_j[:, c[good]] = x[:, c[good]]
+            if u_r is not None and ur is not None:
+                u_r[:, c[good]] = ur[:, good]
+            conv[c[~good]] = False
+        return cols[~conv]
+
+
+InterfaceSolver = CholeskyUpdate | WoodburyUpdate
+
+
+@dataclass(frozen=True)
+class _Focus:
+    """Focus displacements ``u_o = a_o + Q_oJ u_J`` (dense ``Q_oJ``) or ``T_o u_r + u0_o``.
+
+    Attributes
+    ----------
+    a_o : ndarray, shape (n_o,)
+        ``T_oR K_RR^-1 f_R + u0_o`` [m].
+    q_oj : ndarray, shape (n_o, n_j), or None
+        ``T_oJ - T_oR K_RR^-1 K_RJ`` (``output="dense"``).
+    t_o : csr_matrix, shape (n_o, n_free)
+        Reduction rows of the output DOFs.
+    """
+
+    a_o: np.ndarray
+    q_oj: np.ndarray | None
+    t_o: sp.csr_matrix
+
+
+@dataclass(frozen=True, eq=False)
 class FastRodModel:
     """The rod model's static response for any (E, h, alpha) without refactoring.
 
@@ -188,21 +422,16 @@ class FastRodModel:
         Elements whose nodes move by different amounts (recomputed for every h).
     output_dofs : int ndarray, shape (n_o,)
         Global DOFs whose displacements the fast path returns (the focus translations).
-    schur_jj : ndarray, shape (n_j, n_j), or None
-        Condensed rod-free stiffness on the interface reduced DOFs [N/m]; None when the
-        Woodbury inverse was formed in its place (``output="solve"``).
-    n_interface_dofs : int
-        ``n_j``.
     area_m2 : float
         Rod area A [m^2].
-    backend : str
-        Sparse solver of the one-time factorization.
     blas_threads : int or None
         BLAS threads for the per-evaluation dense factorizations (None: the library default).
+    max_length_m : float or None
+        Longest rod ``alpha h`` the model was prepared for [m].
     output : {"dense", "solve"}
         Focus displacements from the dense ``Q_oJ`` or by one back-substitution per batch.
     condensation : {"solves", "pardiso"}
-        How ``S_JJ`` was formed.
+        How ``S_JJ`` was formed (:mod:`telewing.fem.condensation`).
     """
 
     interfaces: tuple[RodInterface, ...]
@@ -212,36 +441,41 @@ class FastRodModel:
     s_dofs: np.ndarray
     distorted_blocks: tuple[ElementBlock, ...]
     output_dofs: np.ndarray
-    schur_jj: np.ndarray | None
     area_m2: float
-    backend: str
     blas_threads: int | None
-    _s_of: np.ndarray = field(repr=False)
-    _t_sj: sp.csr_matrix = field(repr=False)
-    _u0_s: np.ndarray = field(repr=False)
-    _g_j: np.ndarray = field(repr=False)
-    _a_o: np.ndarray = field(repr=False)
-    _q_oj: np.ndarray | None = field(repr=False)
+    max_length_m: float | None
+    output: str
+    condensation: str
+    _system: _InterfaceSystem = field(repr=False)
+    _focus: _Focus = field(repr=False)
     _reduction: Reduction = field(repr=False)
-    _j_free: np.ndarray = field(repr=False)
-    _r_free: np.ndarray = field(repr=False)
-    _k_rj: sp.csr_matrix = field(repr=False)
-    _f_r: np.ndarray = field(repr=False)
-    _factor_rr: Factorization | None = field(repr=False)
-    _k_jj: sp.csr_matrix = field(repr=False)
-    _f_j: np.ndarray = field(repr=False)
-    _t_o: sp.csr_matrix = field(repr=False)
-    max_length_m: float | None = None
-    update: str = "schur"
-    output: str = "dense"
-    condensation: str = "solves"
-    krylov: bool = False
-    _woodbury: RegularisedInverse | None = field(default=None, repr=False)
-    _krylov: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    _solver: InterfaceSolver = field(repr=False)
 
     @property
     def n_interface_dofs(self) -> int:
-        return int(self._j_free.size)
+        """``n_j``."""
+        return int(self._system.cond.j.size)
+
+    @property
+    def schur_jj(self) -> np.ndarray | None:
+        """Condensed rod-free stiffness on the interface reduced DOFs, (n_j, n_j) [N/m]; None
+        when the Woodbury inverse was formed in its place (``output="solve"``, no PCG)."""
+        return self._system.cond.schur
+
+    @property
+    def backend(self) -> str:
+        """Sparse solver of the one-time factorization."""
+        return self._system.cond.backend
+
+    @property
+    def update(self) -> str:
+        """Interface solver: ``"schur"`` (dense Cholesky) or ``"woodbury"``."""
+        return self._solver.name
+
+    @property
+    def krylov(self) -> bool:
+        """True when deflated PCG is tried before the Woodbury update."""
+        return self._solver.krylov
 
     def _check_reach(self, gap_m: float, length_coefficient: float) -> None:
         if self.max_length_m is not None and (
@@ -262,6 +496,7 @@ class FastRodModel:
         """
         self._check_reach(gap_m, length_coefficient)
         nodes = self.base_nodes_m + gap_m * self.shift
+        s_of = self._system.s_of
         rows, cols, vals, a_l = [], [], [], []
         n0 = 0
         for itf in self.interfaces:
@@ -269,7 +504,7 @@ class FastRodModel:
             if rods.n_rods == 0:
                 continue
             d = rods.direction
-            idx = self._s_of[self.dofmap.element_dofs(rods.node_pairs, 3)]  # (n_r, 6)
+            idx = s_of[self.dofmap.element_dofs(rods.node_pairs, 3)]  # (n_r, 6)
             rows.append(np.repeat(np.arange(n0, n0 + rods.n_rods), 6))
             cols.append(idx.ravel())
             vals.append(np.hstack([d, -d]).ravel())
@@ -287,6 +522,7 @@ class FastRodModel:
         """``K_S(p)``: rods plus distorted elements on the DOFs ``s_dofs``, shape (n_s, n_s)."""
         self._check_reach(gap_m, length_coefficient)
         nodes = self.base_nodes_m + gap_m * self.shift
+        s_of = self._system.s_of
         edofs, mats = [], []
         for itf in self.interfaces:
             rods = generate_rods(nodes, itf, gap_m, length_coefficient)
@@ -294,146 +530,23 @@ class FastRodModel:
                 continue
             k, _ = rod_stiffness_mass(nodes[rods.node_pairs], np.full(rods.n_rods, self.area_m2),
                                       _UNIT)
-            edofs.append(self._s_of[self.dofmap.element_dofs(rods.node_pairs, 3)])
+            edofs.append(s_of[self.dofmap.element_dofs(rods.node_pairs, 3)])
             mats.append(youngs_modulus_pa * k)
         for block in self.distorted_blocks:
             k, _ = block_matrices(block, nodes)
-            dpn = ELEMENT_KINDS[block.kind][1]
-            edofs.append(self._s_of[self.dofmap.element_dofs(block.connectivity, dpn)])
+            dpn = element_kind(block.kind).dofs_per_node
+            edofs.append(s_of[self.dofmap.element_dofs(block.connectivity, dpn)])
             mats.append(k)
         return scatter(self.s_dofs.size, edofs, mats)
 
-    def _rods_on_j(self, p: np.ndarray):
+    def _rods_on_j(self, p: np.ndarray) -> RodsOnJ:
         """Rod rows on J, their stiffness E A / l [N/m] and elongations from prescribed values."""
         u_s, a_l = self.rod_rows(p[1], p[2])
-        return (u_s @ self._t_sj).tocsr(), p[0] * a_l, u_s @ self._u0_s
-
-    @staticmethod
-    def _rod_forces(rods, u: np.ndarray, with_prescribed: bool) -> np.ndarray:
-        """``U_r^T k_r (U_r u [+ c0])`` per column; ``rods`` one (u_rj, k, c0) per column."""
-        out = np.empty_like(u)
-        for q, (u_rj, k, c0) in enumerate(rods):
-            e = u_rj @ u[:, q]
-            out[:, q] = u_rj.T @ (k * (e + c0 if with_prescribed else e))
-        return out
-
-    def _back_substitute(self, u_j: np.ndarray) -> np.ndarray:
-        """``u_R = K_RR^-1 (f_R - K_RJ u_J)`` for columns u_j (n_j, q) -> (n_r, q)."""
-        if not self._r_free.size:
-            return np.zeros((0, u_j.shape[1]))
-        rhs = np.subtract(self._f_r[:, None], self._k_rj @ np.nan_to_num(u_j), order="F")
-        return self._factor_rr.solve(rhs).reshape(self._r_free.size, -1)
-
-    def _woodbury_batch(self, p: np.ndarray):
-        """Interface solutions of a batch (and u_R when ``output="solve"``): deflated PCG first
-        when enabled, the Woodbury update for the rest, in groups whose capacitance factors fit
-        :data:`CAPACITANCE_BATCH_BYTES`."""
-        n = p.shape[0]
-        u_j = np.full((self.n_interface_dofs, n), np.nan)
-        u_r = np.full((self._r_free.size, n), np.nan) if self.output == "solve" else None
-        rods = [self._rods_on_j(row) for row in p]
-        todo = np.arange(n)
-        if self.krylov:
-            todo = self._krylov_group(rods, u_j, u_r)
-        n_p = self._woodbury.u_p.shape[0]
-        group, held = [], 0
-        for i in todo:
-            size = 8 * (rods[i][1].size + n_p) ** 2
-            if group and held + size > CAPACITANCE_BATCH_BYTES:
-                self._woodbury_group(rods, group, u_j, u_r)
-                group, held = [], 0
-            group.append(int(i))
-            held += size
-        if group:
-            self._woodbury_group(rods, group, u_j, u_r)
-        return u_j, u_r
-
-    def _rhs(self, rods, cols) -> np.ndarray:
-        return np.column_stack([self._g_j - rods[c][0].T @ (rods[c][1] * rods[c][2])
-                                for c in cols])
-
-    def _residual(self, rods, cols, rhs: np.ndarray, u: np.ndarray):
-        """``b - K_J u`` of columns ``cols`` (rhs (n_j, q), u (n_j, q)) and, for
-        ``output="solve"``, the back-substituted u_R: the residual of the full sparse system
-        after u_R equals the condensed one and needs no dense S_JJ."""
-        rods_q = [rods[c] for c in cols]
-        if self.output == "solve":
-            ur = self._back_substitute(u)
-            r = (self._f_j[:, None] - self._k_rj.T @ ur - self._k_jj @ u
-                 - self._rod_forces(rods_q, u, True))
-            return r, ur
-        return rhs - matmul(self.schur_jj, u) - self._rod_forces(rods_q, u, False), None
-
-    def _woodbury_group(self, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None) -> None:
-        """Solve columns ``cols`` by the Woodbury update into ``u_j`` / ``u_r`` in place."""
-        inv = self._woodbury
-        caps = [capacitance(inv, rods[c][0], rods[c][1], self.blas_threads) for c in cols]
-        rhs = self._rhs(rods, cols)
-        cols = np.asarray(cols)
-
-        def residual(u, which):
-            return self._residual(rods, cols[which], rhs[:, which], u)
-
-        uj, ur = solve_batch(inv, caps, rhs, residual, tol=WOODBURY_RESIDUAL,
-                             max_refinements=WOODBURY_REFINEMENTS)
-        u_j[:, cols] = uj
-        if u_r is not None and ur is not None:
-            u_r[:, cols] = ur
-
-    def _krylov_group(self, rods, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
-        """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`); the
-        converged ones that pass the residual check are written into ``u_j`` / ``u_r``.
-        Returns the columns left for the Woodbury update."""
-        cols = np.arange(len(rods))
-        rhs = self._rhs(rods, cols)
-        z, sz = self._krylov
-
-        def apply_k(x, which):
-            return matmul(self.schur_jj, x) + self._rod_forces([rods[c] for c in which], x,
-                                                                  False)
-
-        kz = [sz + u_rj.T @ (k[:, None] * (u_rj @ z)) for u_rj, k, _ in rods]
-        x, conv = deflated_cg.solve(apply_k, lambda r: matmul(self._woodbury.ainv, r), z, kz,
-                                    rhs, tol=KRYLOV_TOL)
-        if conv.any():
-            c = cols[conv]
-            r, ur = self._residual(rods, c, rhs[:, c], x[:, c])
-            good = np.linalg.norm(r, axis=0) <= WOODBURY_RESIDUAL * np.linalg.norm(rhs[:, c],
-                                                                                    axis=0)
-            u_j[:, c[good]] = x[:, c[good]]
-            if u_r is not None and ur is not None:
-                u_r[:, c[good]] = ur[:, good]
-            conv[c[~good]] = False
-        return cols[~conv]
-
-    def _schur_solution(self, p: np.ndarray) -> np.ndarray | None:
-        k_s = self.parameter_stiffness(*p)
-        upd = (self._t_sj.T @ k_s @ self._t_sj).tocoo()
-        upd.sum_duplicates()
-        a = self.schur_jj.copy()
-        a[upd.row, upd.col] += upd.data
-        b = self._g_j - self._t_sj.T @ (k_s @ self._u0_s)
-        try:
-            c, low = sla.cho_factor(a, lower=True, overwrite_a=True, check_finite=False)
-        except np.linalg.LinAlgError:
-            return None
-        piv = np.diag(c) ** 2
-        if not (piv.min() > SINGULAR_PIVOT_RATIO * piv.max()):
-            return None
-        return sla.cho_solve((c, low), b, check_finite=False)
+        return RodsOnJ((u_s @ self._system.t_sj).tocsr(), p[0] * a_l, u_s @ self._system.u0_s)
 
     def _solutions(self, params):
         """``u_J`` (n_j, n) with NaN columns where singular, and ``u_R`` (n_r, n) or None."""
-        p = _as_parameter_array(params)
-        if self._woodbury is not None:
-            return self._woodbury_batch(p)
-        u_j = np.full((self.n_interface_dofs, p.shape[0]), np.nan)
-        with blas_limit(self.blas_threads):
-            for i, row in enumerate(p):
-                sol = self._schur_solution(row)
-                if sol is not None:
-                    u_j[:, i] = sol
-        return u_j, None
+        return self._solver.solve(self, _as_parameter_array(params))
 
     def interface_displacements(self, params) -> np.ndarray:
         """Reduced interface unknowns ``u_J`` of a batch, shape (n, n_j); NaN rows if singular."""
@@ -443,19 +556,19 @@ class FastRodModel:
     def _reduced(self, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
         """Reduced DOF vectors (n_free, n) from u_J and u_R (back-substituted if None)."""
         if u_r is None:
-            u_r = self._back_substitute(u_j)
+            u_r = self._system.back_substitute(u_j)
         out = np.zeros((self._reduction.n_free, u_j.shape[1]))
-        out[self._j_free] = u_j
-        out[self._r_free] = u_r
+        out[self._system.cond.j] = u_j
+        out[self._system.cond.r] = u_r
         out[:, ~np.isfinite(u_j).all(axis=0)] = np.nan
         return out
 
     def output_displacements(self, params) -> np.ndarray:
         """Displacements of ``output_dofs`` for a batch, shape (n, n_o) [m]."""
         u_j, u_r = self._solutions(params)
-        if self._q_oj is not None:
-            return self._a_o[None, :] + u_j.T @ self._q_oj.T
-        u = self._t_o @ self._reduced(u_j, u_r) + self._reduction.u0[self.output_dofs, None]
+        if self._focus.q_oj is not None:
+            return self._focus.a_o[None, :] + u_j.T @ self._focus.q_oj.T
+        u = self._focus.t_o @ self._reduced(u_j, u_r) + self._reduction.u0[self.output_dofs, None]
         return u.T
 
     def displacements(self, params) -> np.ndarray:
@@ -486,21 +599,90 @@ class FastRodModel:
 
     def close(self) -> None:
         """Release the sparse factor."""
-        if self._factor_rr is not None:
-            self._factor_rr.close()
+        self._system.cond.close()
 
 
-def _factor_checked(k_rr: sp.csr_matrix, backend: str) -> Factorization:
-    fac = factorize(k_rr, positive_definite=True, backend=backend)
-    w = np.random.default_rng(0).standard_normal(k_rr.shape[0])
-    err = np.linalg.norm(fac.solve(k_rr @ w) - w) / np.linalg.norm(w)
-    if not err < 1e-6:
-        fac.close()
-        raise ValueError(
-            "fast rod model: the rod-free model with its interface DOFs held is singular "
-            f"(solve error {err:.1e}): a part is held neither by constraints nor by an interface"
-        )
-    return fac
+def _check_choices(update: str, output: str, condensation: str, krylov: str) -> None:
+    for name, value, allowed in (("update", update, UPDATES), ("output", output, OUTPUTS),
+                                 ("krylov", krylov, KRYLOV),
+                                 ("condensation", condensation, CONDENSATIONS)):
+        if value not in allowed:
+            raise ValueError(f"fast rod model: {name} must be one of {allowed}, got {value!r}")
+
+
+def _choose_paths(output: str, condensation: str, n_output: int, n_j: int, n_r: int):
+    """Resolve ``"auto"`` of ``output`` and ``condensation`` (see :func:`prepare_fast_model`)."""
+    if output == "auto":
+        output = "dense" if n_output * n_j <= DENSE_OUTPUT_MAX_ENTRIES else "solve"
+    if condensation == "auto":
+        condensation = "pardiso" if output == "solve" and n_r and pardiso_available() else "solves"
+    if condensation == "pardiso" and output == "dense":
+        raise ValueError('fast rod model: output="dense" needs condensation="solves" '
+                         "(Q_oJ is formed from the same back-substitutions)")
+    return output, condensation
+
+
+def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceSystem,
+                      u_p_rows, blas_threads: int | None) -> InterfaceSolver:
+    """The interface solver of ``update`` (the one place where it is chosen).
+
+    ``"woodbury"`` forms the regularised inverse ``A^-1`` of ``S_JJ`` (in ``S_JJ``'s memory
+    when ``output="solve"`` and no PCG: ``system.cond.schur`` is then set to None) and, with
+    ``krylov`` on (``"auto"``: with ``output="solve"``), deflated PCG's basis.
+    """
+    if update == "schur":
+        return CholeskyUpdate()
+    use_krylov = krylov == "on" or (krylov == "auto" and output == "solve")
+    schur = system.cond.schur
+    u_p = u_p_rows()
+    in_place = output == "solve" and not use_krylov
+    with blas_limit(blas_threads if schur.shape[0] < LARGE_CAPACITANCE else None):
+        inverse = regularised_inverse(schur, u_p, overwrite=in_place)
+    if in_place:
+        system.cond.schur = None  # its memory now holds the inverse
+    start = None
+    if use_krylov:  # orthonormal basis of A^-1 U_p^T (A^-1 symmetric)
+        z = np.linalg.qr(np.asarray(u_p @ inverse.ainv).T)[0]
+        start = (z, matmul(schur, z))
+    return WoodburyUpdate(inverse, start, full_residual=output == "solve")
+
+
+def _parameter_dofs(mesh: Mesh, dofmap: DofMap, interfaces, distorted, max_length_m,
+                    max_gap_m: float, shift: np.ndarray) -> np.ndarray:
+    """The global DOFs S that the parameters touch: the candidate overlap nodes'
+    translations and every DOF of the distorted elements."""
+    reach = None
+    if max_length_m is not None:
+        reach = float(max_length_m) + max_gap_m * float(np.linalg.norm(shift, axis=1).max())
+    node_s = [dofmap.dofs(_candidate_nodes(mesh.nodes_m, i, reach), (0, 1, 2))
+              for i in interfaces]
+    for block in distorted:
+        dpn = element_kind(block.kind).dofs_per_node
+        node_s.append(dofmap.element_dofs(block.connectivity, dpn).ravel())
+    return np.unique(np.concatenate(node_s)) if node_s else np.zeros(0, np.int64)
+
+
+def _rod_free_blocks(mesh: Mesh, shift: np.ndarray, move_elements: bool, update: str,
+                     max_gap_m: float):
+    """Blocks whose stiffness does not depend on h, and the distorted ones (checked valid up
+    to ``max_gap_m``)."""
+    if move_elements:
+        fixed_blocks, distorted = _split_distorted(mesh, shift)
+    else:
+        fixed_blocks, distorted = tuple(mesh.blocks), ()
+    if update == "woodbury" and distorted:
+        raise ValueError("fast rod model: the Woodbury update needs rods-only parameters; "
+                         "use move_elements=False or translate whole parts")
+    for block in distorted:
+        try:
+            block_matrices(block, mesh.nodes_m + max_gap_m * shift)
+        except ValueError as exc:
+            raise ValueError(
+                f"fast rod model: moving the contact nodes by h = {max_gap_m:.3g} m makes "
+                f"elements of block {block.name!r} invalid ({exc}); use a thicker element layer "
+                "at the interface or translate the whole part (moved_nodes)"
+            ) from exc
+    return fixed_blocks, distorted
 
 
 def prepare_fast_model(
@@ -572,8 +754,9 @@ def prepare_fast_model(
         :data:`DENSE_OUTPUT_MAX_ENTRIES` entries.
     condensation : {"auto", "solves", "pardiso"}
         ``S_JJ`` by ``n_j`` back-substitutions (needed for a dense ``Q_oJ``) or by PARDISO's
-        Schur-complement mode (:func:`telewing.contact.schur.schur_complement`, about one
-        factorization). ``"auto"``: PARDISO when ``output="solve"`` and PARDISO is available.
+        Schur-complement mode (:func:`telewing.fem.condensation.pardiso_schur_complement`,
+        about one factorization). ``"auto"``: PARDISO when ``output="solve"`` and PARDISO is
+        available.
     krylov : {"auto", "on", "off"}
         With the Woodbury update: try deflated PCG on each set first (cheap for many rods
         that are not very stiff) and keep ``S_JJ`` next to its inverse (one more n_j x n_j
@@ -583,44 +766,12 @@ def prepare_fast_model(
     -------
     FastRodModel
     """
-    if update not in UPDATES:
-        raise ValueError(f"fast rod model: update must be one of {UPDATES}, got {update!r}")
-    if output not in OUTPUTS:
-        raise ValueError(f"fast rod model: output must be one of {OUTPUTS}, got {output!r}")
-    if krylov not in KRYLOV:
-        raise ValueError(f"fast rod model: krylov must be one of {KRYLOV}, got {krylov!r}")
-    if condensation not in CONDENSATIONS:
-        raise ValueError(f"fast rod model: condensation must be one of {CONDENSATIONS}, "
-                         f"got {condensation!r}")
+    _check_choices(update, output, condensation, krylov)
     interfaces = tuple(interfaces)
     shift = shift_directions(mesh.n_nodes, interfaces)
-    if move_elements:
-        fixed_blocks, distorted = _split_distorted(mesh, shift)
-    else:
-        fixed_blocks, distorted = tuple(mesh.blocks), ()
-    if update == "woodbury" and distorted:
-        raise ValueError("fast rod model: the Woodbury update needs rods-only parameters; "
-                         "use move_elements=False or translate whole parts")
-    for block in distorted:
-        try:
-            block_matrices(block, mesh.nodes_m + max_gap_m * shift)
-        except ValueError as exc:
-            raise ValueError(
-                f"fast rod model: moving the contact nodes by h = {max_gap_m:.3g} m makes "
-                f"elements of block {block.name!r} invalid ({exc}); use a thicker element layer "
-                "at the interface or translate the whole part (moved_nodes)"
-            ) from exc
+    fixed_blocks, distorted = _rod_free_blocks(mesh, shift, move_elements, update, max_gap_m)
     k0, _ = assemble(Mesh(mesh.nodes_m, fixed_blocks), dofmap)
-
-    reach = None
-    if max_length_m is not None:
-        reach = float(max_length_m) + max_gap_m * float(np.linalg.norm(shift, axis=1).max())
-    node_s = [dofmap.dofs(_candidate_nodes(mesh.nodes_m, i, reach), (0, 1, 2))
-              for i in interfaces]
-    for block in distorted:
-        dpn = ELEMENT_KINDS[block.kind][1]
-        node_s.append(dofmap.element_dofs(block.connectivity, dpn).ravel())
-    s_dofs = np.unique(np.concatenate(node_s)) if node_s else np.zeros(0, np.int64)
+    s_dofs = _parameter_dofs(mesh, dofmap, interfaces, distorted, max_length_m, max_gap_m, shift)
     s_of = np.full(dofmap.n_dofs, -1, dtype=np.int64)
     s_of[s_dofs] = np.arange(s_dofs.size)
 
@@ -629,77 +780,44 @@ def prepare_fast_model(
     t_s = t[s_dofs]
     t_s.eliminate_zeros()
     j_free = np.unique(t_s.indices)
+    n_r = red.n_free - j_free.size
+    output_dofs = np.asarray(output_dofs, dtype=np.int64)
+    output, condensation = _choose_paths(output, condensation, output_dofs.size, j_free.size,
+                                         n_r)
+
+    f_r = red.reduce_load(k0, np.asarray(f, dtype=float))
+    t_o = t[output_dofs]
     is_j = np.zeros(red.n_free, dtype=bool)
     is_j[j_free] = True
-    r_free = np.nonzero(~is_j)[0]
-
-    output_dofs = np.asarray(output_dofs, dtype=np.int64)
-    if output == "auto":
-        output = "dense" if output_dofs.size * j_free.size <= DENSE_OUTPUT_MAX_ENTRIES else "solve"
-    if condensation == "auto":
-        condensation = ("pardiso" if output == "solve" and r_free.size and pardiso_available()
-                        else "solves")
-    if condensation == "pardiso" and output == "dense":
-        raise ValueError('fast rod model: output="dense" needs condensation="solves" '
-                         "(Q_oJ is formed from the same back-substitutions)")
-
-    k_r = red.reduce_matrix(k0)
-    f_r = red.reduce_load(k0, np.asarray(f, dtype=float))
-    k_r_rows_r = k_r[r_free]
-    k_rr = k_r_rows_r[:, r_free].tocsr()
-    k_rj = k_r_rows_r[:, j_free].tocsr()
-    k_jj = k_r[j_free][:, j_free].tocsr()
-    if condensation == "pardiso" and r_free.size:  # before K_RR's own factor: lower peak
-        schur = schur_complement(k_r, j_free)
-    else:
-        schur = k_jj.toarray()
-    del k_r, k_r_rows_r
-
-    t_o = t[output_dofs]
-    t_or = t_o[:, r_free].tocsr()
+    t_or = t_o[:, ~is_j].tocsr()
     q = t_o[:, j_free].toarray() if output == "dense" else None
-    g_j = f_r[j_free].copy()
-    a_o = red.u0[output_dofs].copy()
-    fac = None
-    if r_free.size:
-        fac = _factor_checked(k_rr, backend)
-        y_r = fac.solve(f_r[r_free])
-        g_j -= k_rj.T @ y_r
-        a_o += t_or @ y_r
-        if condensation == "solves":
-            for start in range(0, j_free.size, chunk_size):
-                cols = slice(start, min(start + chunk_size, j_free.size))
-                x = fac.solve(k_rj[:, cols].toarray()).reshape(r_free.size, -1)
-                schur[:, cols] -= k_rj.T @ x
-                if q is not None:
-                    q[:, cols] -= t_or @ x
-    if condensation == "solves":  # PARDISO's Schur complement comes back symmetrised
-        symmetrize_inplace(schur)
-    t_sj = t_s[:, j_free].tocsr()
-    woodbury = krylov_data = None
-    use_krylov = update == "woodbury" and (krylov == "on" or (krylov == "auto"
-                                                              and output == "solve"))
-    if update == "woodbury":
-        u_p = _regularisation_rows(t_sj, s_of, dofmap, mesh.nodes_m, interfaces)
-        in_place = output == "solve" and not use_krylov
-        with blas_limit(blas_threads if schur.shape[0] < LARGE_CAPACITANCE else None):
-            woodbury = regularised_inverse(schur, u_p, overwrite=in_place)
-        if in_place:
-            schur = None  # its memory now holds the inverse
-        if use_krylov:  # orthonormal basis of A^-1 U_p^T (A^-1 symmetric)
-            z = np.linalg.qr(np.asarray(u_p @ woodbury.ainv).T)[0]
-            krylov_data = (z, matmul(schur, z))
+    try:
+        cond = condense(red.reduce_matrix(k0), j_free, method=condensation, backend=backend,
+                        chunk_size=chunk_size, other_rows=None if q is None else t_or,
+                        other_dense=q)
+    except SingularRestError as exc:
+        raise ValueError(
+            "fast rod model: the rod-free model with its interface DOFs held is singular "
+            f"({exc}): a part is held neither by constraints nor by an interface") from exc
+    y_r = cond.rest_solution(f_r[cond.r])
+    system = _InterfaceSystem(cond, g_j=f_r[j_free] - cond.k_rj.T @ y_r, f_j=f_r[j_free].copy(),
+                              f_r=f_r[cond.r], s_of=s_of, t_sj=t_s[:, j_free].tocsr(),
+                              u0_s=red.u0[s_dofs])
+    focus = _Focus(a_o=red.u0[output_dofs] + t_or @ y_r, q_oj=q, t_o=t_o)
+    solver = _interface_solver(
+        update, krylov, output, system,
+        lambda: _regularisation_rows(system.t_sj, s_of, dofmap, mesh.nodes_m, interfaces),
+        blas_threads)
+    log.debug("fast rod model: %d interface DOFs, %d focus DOFs; update %s%s, output %s, "
+              "condensation %s, backend %s", j_free.size, output_dofs.size, solver.name,
+              " with deflated PCG" if solver.krylov else "", output, condensation, cond.backend)
     return FastRodModel(
         interfaces=interfaces, dofmap=dofmap, base_nodes_m=mesh.nodes_m, shift=shift,
-        s_dofs=s_dofs, distorted_blocks=distorted, output_dofs=output_dofs, schur_jj=schur,
-        area_m2=float(area_m2), backend=fac.backend if fac is not None else "dense",
-        blas_threads=blas_threads,
-        _s_of=s_of, _t_sj=t_sj, _u0_s=red.u0[s_dofs], _g_j=g_j, _a_o=a_o,
-        _q_oj=q, _reduction=red, _j_free=j_free, _r_free=r_free, _k_rj=k_rj,
-        _f_r=f_r[r_free], _factor_rr=fac, _k_jj=k_jj, _f_j=f_r[j_free].copy(), _t_o=t_o,
-        max_length_m=None if max_length_m is None else float(max_length_m), update=update,
-        output=output, condensation=condensation, _woodbury=woodbury,
-        krylov=use_krylov, _krylov=krylov_data,
+        s_dofs=s_dofs, distorted_blocks=distorted, output_dofs=output_dofs,
+        area_m2=float(area_m2), blas_threads=blas_threads,
+        max_length_m=None if max_length_m is None else float(max_length_m),
+        output=output, condensation=condensation,
+        _system=system, _focus=focus, _reduction=red, _solver=solver,
     )
 
 

@@ -48,10 +48,13 @@ Antennas Propag. 52(2), 2004.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -301,6 +304,8 @@ def maximize(
                 history_best=hist_best[:k].copy(), history_mean=hist_mean[:k].copy(),
                 positions=positions[:k].copy(), values=values[:k].copy(),
                 rng_state=rng.bit_generator.state))
+        log.debug("swarm iteration %d/%d: best %.10g at %s, %d of %d finite", it + 1,
+                  s.n_iterations, p_f[g], p_x[g], int(finite.sum()), n)
         if callback is not None:
             callback(it + 1, float(p_f[g]), p_x[g].copy())
     return PSOResult(

@@ -62,6 +62,7 @@ from ..contact.wing import (
     INTERFACES,
     SupportSettings,
     WingSupports,
+    lower_skin_load,
     wing_couplings,
     wing_supports,
 )
@@ -69,7 +70,6 @@ from ..fem.assembly import assemble, scatter
 from ..fem.constraints import Reduction, build_reduction
 from ..fem.dofs import DofMap, build_dof_map
 from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
-from ..fem.loads import pressure_load
 from ..fem.materials import IsotropicMaterial
 from ..fem.mesh import Mesh
 from ..fem.modal import ModalSolution, solve_modes
@@ -193,9 +193,9 @@ class EquivalentModel:
                                self.supports.constraints)
 
     def lower_skin_pressure(self, pressure_pa: float = 1.0) -> np.ndarray:
-        """Uniform pressure on the lower skin, pushing up [N], shape (n_dofs,)."""
-        return sum(pressure_load(self.mesh.nodes_m, self.dofmap, faces, pressure_pa)
-                   for faces in self.model.face_sets["lower_skin"].arrays())
+        """Uniform pressure on the lower skin, pushing up [N], shape (n_dofs,)
+        (:func:`telewing.contact.wing.lower_skin_load`)."""
+        return lower_skin_load(self.model, self.dofmap, pressure_pa)
 
 
 def _rod_stiffness(nodes_m: np.ndarray, rod_sets, dofmap: DofMap, youngs_modulus_pa: float,

@@ -22,7 +22,7 @@ its rod block ``C_rr = diag(1 / k_r) + U_r A^-1 U_r^T`` is symmetric positive de
 (Cholesky, ``n_rods^3 / 3`` flops), and the small block of the springs is eliminated after it
 (``T = C_pp - C_pr C_rr^-1 C_rp``, order ``n_p <= 9``, LU). By the matrix determinant lemma
 ``det K_J = det A det D det C_rr det T``: the rod model is singular (a mechanism) exactly when
-``T`` is; a pivot of ``T`` below :data:`SINGULAR_PIVOT_RATIO` ``/ k_0`` marks the parameter set
+``T`` is; a pivot of ``T`` below :data:`SPRING_PIVOT_TOLERANCE` ``/ k_0`` marks the parameter set
 singular.
 
 Batched solve (:func:`solve_batch`): the capacitance factors are formed one parameter set at a
@@ -48,24 +48,30 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from ..fem.dense import SpdFactor, matmul, spd_factor, spd_inverse_inplace
+from ..fem.dense import (
+    SINGULAR_PIVOT_RATIO,
+    SpdFactor,
+    matmul,
+    spd_factor,
+    spd_inverse_inplace,
+)
 
 try:  # optional: small dense factorizations are far faster on one BLAS thread
     from threadpoolctl import threadpool_limits as _threadpool_limits
 except ImportError:  # pragma: no cover - performance only
     _threadpool_limits = None
 
-#: Pivot of the springs' block ``T`` (times ``k_0``) below which the rod model is singular.
-SINGULAR_PIVOT_RATIO = 1.0e-12
+#: Pivot of the springs' block ``T`` (times ``k_0``, so relative to the springs' own
+#: compliance) below which the rod model is singular.
+SPRING_PIVOT_TOLERANCE = 1.0e-12
 #: Capacitance orders from which the per-set factorization uses the BLAS library's own thread
 #: count instead of the caller's limit (a dense Cholesky of this order takes a second or more).
 LARGE_CAPACITANCE = 4000
 #: Capacitance orders from which its products run in parallel threads.
 THREADED_FROM = 500
-#: Memory of one block of rows of ``U A^-1`` while the capacitance is formed [bytes]. Measured
-#: at n_J = 21,024 with 15,000 rods on half of J: 256 MiB blocks took 17.6 s and 1.40 GiB of
-#: temporaries beside the 1.68 GiB capacitance, 32 MiB blocks 13.9 s and 0.50 GiB (16 MiB:
-#: 15.8 s); 3,000 rods: 5.1 s against 4.2 s.
+#: Memory of one block of rows of ``U A^-1`` while the capacitance is formed [bytes]: small
+#: blocks keep the temporaries beside the capacitance small and were also faster than 256 MiB
+#: ones at the paper size (measurements: docs/study.md, "Performance at the paper size").
 ROW_BLOCK_BYTES = 32 * 2**20
 
 
@@ -230,7 +236,7 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
     lu = None
     if t.size:
         lu = sla.lu_factor(0.5 * (t + t.T), check_finite=False)
-        if not np.abs(np.diag(lu[0])).min() > SINGULAR_PIVOT_RATIO / inv.k0:
+        if not np.abs(np.diag(lu[0])).min() > SPRING_PIVOT_TOLERANCE / inv.k0:
             return None
     elif chol is None:
         return None

@@ -9,7 +9,8 @@ import scipy.sparse as sp
 
 from .dofs import DofMap
 from .elements import block_matrices
-from .mesh import ELEMENT_KINDS, ElementBlock, Mesh
+from .kinds import element_kind
+from .mesh import ElementBlock, Mesh
 
 
 class _Triplets:
@@ -117,11 +118,11 @@ def assemble(
     K and M share one sparsity pattern, so they are scattered in one pass as the complex matrix
     K + iM (one COO-to-CSR conversion instead of two, the dominant cost at a million DOFs).
     """
-    n_entries = sum(b.n_elements * (ELEMENT_KINDS[b.kind][0] * ELEMENT_KINDS[b.kind][1]) ** 2
+    n_entries = sum(b.n_elements * element_kind(b.kind).n_dofs ** 2
                     for b in mesh.blocks)
     trip = _Triplets(dofmap.n_dofs, n_entries, np.complex128)
     for block in mesh.blocks:
-        dpn = ELEMENT_KINDS[block.kind][1]
+        dpn = element_kind(block.kind).dofs_per_node
         for start in range(0, block.n_elements, chunk_size):
             part = block_slice(block, start, start + chunk_size)
             k_e, m_e = block_matrices(part, mesh.nodes_m)

@@ -27,6 +27,9 @@ from . import mkl
 
 #: Orders from which MKL (if available) does the work.
 MKL_FROM = 1500
+#: Ratio smallest / largest pivot of a Cholesky factor below which the factored matrix is
+#: treated as singular (a mechanism). The pivots are the squared diagonal of the factor.
+SINGULAR_PIVOT_RATIO = 1.0e-12
 
 _I32 = ctypes.c_int32
 _PD = ctypes.POINTER(ctypes.c_double)

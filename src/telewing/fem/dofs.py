@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mesh import ELEMENT_KINDS, Mesh
+from .kinds import element_kind
+from .mesh import Mesh
 
 #: Names of the six nodal DOFs, in storage order.
 COMPONENTS = ("ux", "uy", "uz", "rx", "ry", "rz")
@@ -88,7 +89,7 @@ def build_dof_map(mesh: Mesh) -> DofMap:
     """Build the DOF map of a mesh (see :class:`DofMap`)."""
     active = np.zeros((mesh.n_nodes, 6), dtype=bool)
     for block in mesh.blocks:
-        dofs_per_node = ELEMENT_KINDS[block.kind][1]
+        dofs_per_node = element_kind(block.kind).dofs_per_node
         active[np.unique(block.connectivity), :dofs_per_node] = True
     index = np.full((mesh.n_nodes, 6), -1, dtype=np.int64)
     n = int(active.sum())

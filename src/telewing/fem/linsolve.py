@@ -10,8 +10,8 @@ Backends, in the order ``"auto"`` tries them:
   ``_call_pardiso`` re-converts the index arrays to one-based int32 on every call; both would
   weigh on the Lanczos iteration. The factorization itself is pypardiso's, with the parameters
   of :data:`PARDISO_IPARM` set explicitly: MKL's defaults (``iparm[0] = 0``) switch on two
-  steps of iterative refinement in every solve, which triples the cost of a solve (measured
-  at 165k DOFs: 0.26 s against 0.09 s) without improving its residual on our matrices;
+  steps of iterative refinement in every solve, which triples the cost of a solve without
+  improving its residual on our matrices (measurements: docs/contact.md);
   ``iparm[7] = 0`` still refines automatically when pivots had to be perturbed.
 - ``"cholmod"``: SuiteSparse CHOLMOD through scikit-sparse (positive definite only), if installed.
 - ``"scipy"``: SuperLU from scipy (always available; slow and memory-hungry on large models).
@@ -19,6 +19,7 @@ Backends, in the order ``"auto"`` tries them:
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +27,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import mkl
+
+log = logging.getLogger(__name__)
 
 BACKENDS = ("pardiso", "cholmod", "scipy")
 
@@ -113,6 +116,8 @@ def factorize(
     if backend not in BACKENDS:
         raise ValueError(f"solver backend must be one of {('auto', *BACKENDS)}, got {backend!r}")
     a = sp.csr_matrix(a, dtype=float)
+    log.debug("factorize %d x %d (%d stored entries) with %s, %s", a.shape[0], a.shape[1],
+              a.nnz, backend, "SPD" if positive_definite else "symmetric indefinite")
     if backend == "pardiso":
         return _pardiso(a, positive_definite, refinement_steps)
     if backend == "cholmod":

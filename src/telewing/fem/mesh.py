@@ -1,15 +1,7 @@
 """Finite-element mesh as arrays (struct of arrays, no per-node or per-element objects).
 
-Node ordering of every element kind follows gmsh (identical to VTK for all kinds except the
-wedge, whose VTK order reverses the triangle sense):
-
-- ``quad4_shell``: 4 nodes counter-clockwise; the shell normal follows the right-hand rule.
-- ``tri3_shell``: 3 nodes counter-clockwise; the shell normal follows the right-hand rule.
-- ``hex8``: nodes 0-3 on the face zeta = -1 at (xi, eta) = (-1,-1), (1,-1), (1,1), (-1,1), nodes
-  4-7 above them on zeta = +1.
-- ``wedge6``: nodes 0-2 on zeta = -1 at (xi, eta) = (0,0), (1,0), (0,1), nodes 3-5 above them on
-  zeta = +1.
-- ``rod2``: 2 nodes.
+Element kinds, their node counts and node orders (gmsh order) are those of
+:mod:`telewing.fem.kinds`.
 """
 
 from __future__ import annotations
@@ -20,20 +12,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .kinds import element_kind
 from .materials import IsotropicMaterial
-
-#: Element kinds: nodes per element and DOFs per node that the kernel returns
-#: (6 = ux, uy, uz, rx, ry, rz; 3 = ux, uy, uz).
-ELEMENT_KINDS: Mapping[str, tuple[int, int]] = MappingProxyType(
-    {
-        "quad4_shell": (4, 6),
-        "tri3_shell": (3, 6),
-        "hex8": (8, 3),
-        "wedge6": (6, 3),
-        "rod2": (2, 3),
-    }
-)
-SHELL_KINDS = frozenset({"quad4_shell", "tri3_shell"})
 
 
 @dataclass(frozen=True)
@@ -43,7 +23,7 @@ class ElementBlock:
     Attributes
     ----------
     kind : str
-        One of :data:`ELEMENT_KINDS`.
+        One of :data:`telewing.fem.kinds.ELEMENT_KINDS`.
     connectivity : ndarray of int, shape (n_elements, n_nodes_per_element)
         Node indices into :attr:`Mesh.nodes_m`.
     material : IsotropicMaterial
@@ -63,25 +43,20 @@ class ElementBlock:
     name: str = ""
 
     def __post_init__(self) -> None:
-        if self.kind not in ELEMENT_KINDS:
-            raise ValueError(
-                f"block {self.name!r}: unknown element kind {self.kind!r}; "
-                f"allowed: {sorted(ELEMENT_KINDS)}"
-            )
-        n_nodes = ELEMENT_KINDS[self.kind][0]
+        try:
+            kind = element_kind(self.kind)
+        except ValueError as exc:
+            raise ValueError(f"block {self.name!r}: {exc}") from None
         conn = np.asarray(self.connectivity, dtype=np.int64)
-        if conn.ndim != 2 or conn.shape[1] != n_nodes:
+        if conn.ndim != 2 or conn.shape[1] != kind.n_nodes:
             raise ValueError(
                 f"block {self.name!r}: connectivity of {self.kind} must have shape "
-                f"(n_elements, {n_nodes}), got {conn.shape}"
+                f"(n_elements, {kind.n_nodes}), got {conn.shape}"
             )
         object.__setattr__(self, "connectivity", conn)
-        n = conn.shape[0]
-        if self.kind in SHELL_KINDS:
-            thickness = _section(self.thickness_m, n, "thickness_m", self)
-            object.__setattr__(self, "thickness_m", thickness)
-        if self.kind == "rod2":
-            object.__setattr__(self, "area_m2", _section(self.area_m2, n, "area_m2", self))
+        if kind.section is not None:
+            value = _section(getattr(self, kind.section), conn.shape[0], kind.section, self)
+            object.__setattr__(self, kind.section, value)
 
     @property
     def n_elements(self) -> int:

@@ -1,7 +1,7 @@
 """The one module that reaches into Intel MKL and pypardiso's internals.
 
 telewing calls MKL three ways: PARDISO factorizations through pypardiso
-(:mod:`telewing.fem.linsolve`), PARDISO's Schur-complement mode (:mod:`telewing.contact.schur`)
+(:mod:`telewing.fem.linsolve`), PARDISO's Schur-complement mode (:mod:`telewing.fem.condensation`)
 and dense LAPACK / BLAS of large order (:mod:`telewing.fem.dense`). pypardiso's public API covers
 the factorization but not the rest, so three private parts of it are used, all of them here:
 

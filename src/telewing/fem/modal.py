@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,6 +12,8 @@ import scipy.sparse.linalg as spla
 
 from .constraints import Reduction
 from .linsolve import factorize
+
+log = logging.getLogger(__name__)
 
 #: Below this many free DOFs the dense generalized eigensolver is used (exact, fast when small).
 DENSE_LIMIT = 600
@@ -118,6 +121,8 @@ def solve_modes(
             converged = False
         finally:
             fac.close()
+    log.debug("%d modes of %d free DOFs by %s%s", n_modes, n_free, used,
+              "" if converged else " (Lanczos did not converge; the converged ones returned)")
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
     gen_mass = np.einsum("ij,ij->j", vec, m_r @ vec)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .pmethod import check_speeds, structural_start, upper_roots
-from .results import FlutterResult, normalise_vectors, reference_logdet, stiffness_determinant
+from .results import FlutterResult, RootsAt, normalise_vectors, sweep_result
 from .system import AeroelasticSystem, state_matrix
 from .tracking import correlation
 
@@ -177,37 +177,39 @@ def _separate(det: _Determinant, roots, vectors, prev_p, prev_v, scale, toleranc
         vectors[:, loser] = _null_vectors(det, p)[:, 0]
 
 
-def pk_roots_at(system: AeroelasticSystem, speed_mps: float, guess: np.ndarray,
-                prev_p: np.ndarray, prev_v: np.ndarray, tolerance: float = 1e-10,
-                max_iterations: int = 60, tracking: str = "mac"):
+def pk_roots_at(system: AeroelasticSystem, speed_mps: float, previous: RootsAt,
+                guess: np.ndarray | None = None, tolerance: float = 1e-10,
+                max_iterations: int = 60, tracking: str = "mac") -> RootsAt:
     """Roots of the branches at one speed by the determinant iteration.
 
     Parameters
     ----------
     system : AeroelasticSystem
     speed_mps : float
-    guess : ndarray of complex, shape (n_modes,)
-        Start values of the iteration (predicted roots).
-    prev_p, prev_v : ndarray of complex, shapes (n_modes,), (n_modes, n_modes)
-        The branches' roots and vectors at the previous speed (to separate clashing branches).
+        Speed [m/s].
+    previous : RootsAt
+        The branches' roots (n_modes,) and vectors (n_modes, n_modes) at the previous speed (to
+        separate clashing branches).
+    guess : ndarray of complex, shape (n_modes,), optional
+        Start values of the iteration (predicted roots) [1/s]; default ``previous.roots``.
     tolerance, max_iterations, tracking : see :func:`solve_pk`
 
     Returns
     -------
-    roots : ndarray of complex, shape (n_modes,)
-    vectors : ndarray of complex, shape (n_modes, n_modes)
-    converged : ndarray of bool, shape (n_modes,)
-    iterations : ndarray of int, shape (n_modes,)
-    stiffness_hh : ndarray, shape (n_modes, n_modes)
-        K + K_a at this speed (at k = 0 for frequency-dependent aerodynamics).
+    RootsAt
+        Roots, vectors, convergence and iteration counts per branch, and K + K_a at this speed
+        (at k = 0 for frequency-dependent aerodynamics).
     """
+    prev_p, prev_v = previous.roots, previous.vectors
+    start = prev_p if guess is None else guess
     scale = 1e-6 * max(float(system.omega_rads.max()), 1.0)
     det = _Determinant(system, float(speed_mps))
-    p, ok, it = _secant(det, np.asarray(guess, dtype=complex), scale, tolerance, max_iterations)
+    p, ok, it = _secant(det, np.asarray(start, dtype=complex), scale, tolerance, max_iterations)
     p = _to_upper(p)
     v = _null_vectors(det, p)
     _separate(det, p, v, prev_p, prev_v, scale, tolerance, max_iterations, tracking, ok, it)
-    return p, v, ok, it, det.matrices(0j)[1]
+    return RootsAt(roots=p, vectors=v, converged=ok, iterations=it,
+                   stiffness_hh=det.matrices(0j)[1])
 
 
 def solve_pk(system: AeroelasticSystem, speeds_mps, tolerance: float = 1e-10,
@@ -240,37 +242,14 @@ def solve_pk(system: AeroelasticSystem, speeds_mps, tolerance: float = 1e-10,
         raise ValueError(f"max_iterations must be >= 1; got {max_iterations}")
     if warn:
         system.check_validity(speeds)
-    n = system.n_modes
-    roots = np.empty((speeds.size, n), dtype=complex)
-    vecs = np.empty((speeds.size, n, n), dtype=complex)
-    conv = np.empty((speeds.size, n), dtype=bool)
-    iters = np.empty((speeds.size, n), dtype=np.int64)
-    det_root = np.empty(speeds.size)
-    ref = reference_logdet(system.omega_rads)
-    prev_p, prev_v = structural_start(system)
+    steps: list[RootsAt] = []
+    previous = structural_start(system)
     for i, speed in enumerate(speeds):
-        if i == 0:
-            guess = prev_p
-        elif i == 1:
-            guess = roots[0]
-        else:
+        guess = None  # the previous roots: i omega_j at the first speed
+        if i >= 2:  # linear extrapolation of each branch
             t = (speed - speeds[i - 1]) / (speeds[i - 1] - speeds[i - 2])
-            guess = roots[i - 1] + t * (roots[i - 1] - roots[i - 2])
-        p, v, ok, it, stiffness = pk_roots_at(system, float(speed), guess, prev_p, prev_v,
-                                              tolerance, int(max_iterations), tracking)
-        roots[i], vecs[i], conv[i], iters[i] = p, v, ok, it
-        det_root[i] = stiffness_determinant(stiffness, ref)
-        prev_p, prev_v = p, v
-    return FlutterResult(
-        method="pk",
-        speeds_mps=speeds,
-        mach=system.mach(speeds),
-        eigenvalues=roots,
-        eigenvectors=vecs,
-        converged=conv,
-        iterations=iters,
-        stiffness_determinant=det_root,
-        density_kgm3=system.density_kgm3,
-        sound_speed_mps=system.sound_speed_mps,
-        altitude_m=system.altitude_m,
-    )
+            guess = steps[-1].roots + t * (steps[-1].roots - steps[-2].roots)
+        previous = pk_roots_at(system, float(speed), previous, guess, tolerance,
+                               int(max_iterations), tracking)
+        steps.append(previous)
+    return sweep_result("pk", system, speeds, steps)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import FlutterResult, normalise_vectors, reference_logdet, stiffness_determinant
+from .results import FlutterResult, RootsAt, normalise_vectors, sweep_result
 from .system import AeroelasticSystem, state_matrix
 from .tracking import assign
 
@@ -32,11 +32,21 @@ def check_speeds(speeds_mps) -> np.ndarray:
     return v
 
 
-def structural_start(system: AeroelasticSystem) -> tuple[np.ndarray, np.ndarray]:
-    """Roots i omega_j and unit vectors of the structural modes: the branches' origin."""
+def structural_start(system: AeroelasticSystem) -> RootsAt:
+    """The branches' origin: the structural modes at rest, in vacuum.
+
+    Returns
+    -------
+    RootsAt
+        Roots i omega_j (a zero frequency taken as 1e-6 of the largest, at least 1e-6 rad/s),
+        unit vectors, converged, 0 iterations, stiffness K = diag(omega_j^2) [1/s^2].
+    """
     omega = system.omega_rads
     scale = max(float(omega.max()), 1.0)
-    return 1j * np.where(omega > 0.0, omega, 1e-6 * scale), np.eye(system.n_modes, dtype=complex)
+    n = system.n_modes
+    return RootsAt(roots=1j * np.where(omega > 0.0, omega, 1e-6 * scale),
+                   vectors=np.eye(n, dtype=complex), converged=np.ones(n, dtype=bool),
+                   iterations=np.zeros(n, dtype=np.int64), stiffness_hh=np.diag(omega**2))
 
 
 def upper_roots(values: np.ndarray, vectors: np.ndarray, n: int):
@@ -52,32 +62,37 @@ def upper_roots(values: np.ndarray, vectors: np.ndarray, n: int):
     return p, vectors[:n, keep]
 
 
-def p_roots_at(system: AeroelasticSystem, speed_mps: float, prev_p: np.ndarray,
-               prev_v: np.ndarray, tracking: str = "mac"):
+def p_roots_at(system: AeroelasticSystem, speed_mps: float, previous: RootsAt,
+               guess: np.ndarray | None = None, tracking: str = "mac") -> RootsAt:
     """Roots of the branches at one speed, tracked from their roots and vectors at another.
 
     Parameters
     ----------
     system : AeroelasticSystem
+        Its aerodynamics must be quasi-steady.
     speed_mps : float
-    prev_p : ndarray of complex, shape (n_modes,)
-    prev_v : ndarray of complex, shape (n_modes, n_modes)
-        Branch roots and modal vectors (columns) to continue.
+        Speed [m/s].
+    previous : RootsAt
+        The branches to continue: their roots (n_modes,) and modal vectors (n_modes, n_modes).
+    guess : ndarray of complex, shape (n_modes,), optional
+        Ignored: the roots are the state matrix's eigenvalues (the argument of the PK method's
+        iteration, kept so that both methods have one signature).
     tracking : {"mac", "mac_pole"}
+        Correlation used for mode tracking.
 
     Returns
     -------
-    roots : ndarray of complex, shape (n_modes,)
-    vectors : ndarray of complex, shape (n_modes, n_modes)
-    stiffness_hh : ndarray, shape (n_modes, n_modes)
-        K + K_a at this speed.
+    RootsAt
+        Roots, vectors, ``converged`` all True, ``iterations`` all 0, K + K_a at this speed.
     """
     damping, stiffness = system.matrices(speed_mps)
     values, vectors = np.linalg.eig(state_matrix(damping, stiffness))
-    cand_p, cand_v = upper_roots(values, vectors, system.n_modes)
+    n = system.n_modes
+    cand_p, cand_v = upper_roots(values, vectors, n)
     cand_v = normalise_vectors(cand_v)
-    take = assign(prev_p, prev_v, cand_p, cand_v, tracking)
-    return cand_p[take], cand_v[:, take], stiffness
+    take = assign(previous.roots, previous.vectors, cand_p, cand_v, tracking)
+    return RootsAt(roots=cand_p[take], vectors=cand_v[:, take], converged=np.ones(n, dtype=bool),
+                   iterations=np.zeros(n, dtype=np.int64), stiffness_hh=stiffness)
 
 
 def solve_p_method(system: AeroelasticSystem, speeds_mps, tracking: str = "mac",
@@ -104,26 +119,10 @@ def solve_p_method(system: AeroelasticSystem, speeds_mps, tracking: str = "mac",
     speeds = check_speeds(speeds_mps)
     if warn:
         system.check_validity(speeds)
-    n = system.n_modes
-    roots = np.empty((speeds.size, n), dtype=complex)
-    vecs = np.empty((speeds.size, n, n), dtype=complex)
-    det_root = np.empty(speeds.size)
-    ref = reference_logdet(system.omega_rads)
-    prev_p, prev_v = structural_start(system)
-    for i, speed in enumerate(speeds):
-        roots[i], vecs[i], stiffness = p_roots_at(system, speed, prev_p, prev_v, tracking)
-        det_root[i] = stiffness_determinant(stiffness, ref)
-        prev_p, prev_v = roots[i], vecs[i]
-    return FlutterResult(
-        method="p",
-        speeds_mps=speeds,
-        mach=system.mach(speeds),
-        eigenvalues=roots,
-        eigenvectors=vecs,
-        converged=np.ones((speeds.size, n), dtype=bool),
-        iterations=np.zeros((speeds.size, n), dtype=np.int64),
-        stiffness_determinant=det_root,
-        density_kgm3=system.density_kgm3,
-        sound_speed_mps=system.sound_speed_mps,
-        altitude_m=system.altitude_m,
-    )
+    steps = []
+    previous = structural_start(system)
+    for speed in speeds:
+        previous = p_roots_at(system, speed, previous, tracking=tracking)
+        steps.append(previous)
+    return sweep_result("p", system, speeds, steps)
+

@@ -36,9 +36,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
-from .pk import pk_roots_at
-from .pmethod import p_roots_at
-from .results import FlutterResult, reference_logdet, stiffness_determinant
+from .methods import flutter_method
+from .results import FlutterResult, RootsAt, reference_logdet, root_damping_g, stiffness_determinant
 from .system import AeroelasticSystem
 
 #: Default peak damping g above which a hump counts as flutter (docs/aero_flutter.md, "Crossings
@@ -315,7 +314,8 @@ def refine_flutter_points(points: FlutterPoints, result: FlutterResult,
     points : FlutterPoints
         From :func:`find_flutter_points` on ``result``.
     result : FlutterResult
-        The sweep (its method, ``"p"`` or ``"pk"``, is used for the one-speed steps).
+        The sweep; its method (``flutter_method(result.method).roots_at``) takes the
+        one-speed steps.
     system : AeroelasticSystem
         The system the sweep was run on.
     relative_tolerance : float
@@ -336,27 +336,20 @@ def refine_flutter_points(points: FlutterPoints, result: FlutterResult,
     parts = np.array(points.participation, dtype=float)
     v = result.speeds_mps
 
-    def step(speed, prev_p, prev_v):
-        if result.method == "p":
-            p, vec, _ = p_roots_at(system, speed, prev_p, prev_v, tracking)
-        else:
-            p, vec, _, _, _ = pk_roots_at(system, speed, prev_p, prev_p, prev_v,
-                                          tracking=tracking)
-        return p, vec
+    roots_at = flutter_method(result.method).roots_at
+
+    def step(speed, previous: RootsAt) -> RootsAt:
+        return roots_at(system, speed, previous, tracking=tracking)
 
     def damping(p):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            g = np.where(np.abs(p.imag) > 0.0, 2.0 * p.real / p.imag, np.nan)
+        g = root_damping_g(p)
         return np.where(np.abs(g) <= g_tolerance, 0.0, g)
 
     def n_unstable(p):
         return int(np.sum(damping(p) > 0.0))
 
-    # The bisection counts unstable roots instead of following branch j: at a coalescence the
-    # two merging roots have the same vector, so which branch label takes the unstable one is
-    # arbitrary, but the number of roots with g > 0 is not.
     def raw_damping(p):
-        return 2.0 * p.real / p.imag if abs(p.imag) > 0.0 else np.nan
+        return float(root_damping_g(p))
 
     rank_in_bracket: dict[int, int] = {}
     for c in np.argsort(speeds, kind="stable"):
@@ -364,7 +357,8 @@ def refine_flutter_points(points: FlutterPoints, result: FlutterResult,
         rank = rank_in_bracket.get(k, 0)
         rank_in_bracket[k] = rank + 1
         lo, hi = float(v[k]), float(v[k + 1])
-        p_k, v_k = result.eigenvalues[k], result.eigenvectors[k]
+        at_k = result.at_speed(k)
+        p_k = at_k.roots
         if (raw_damping(p_k[j]) < -g_tolerance
                 and raw_damping(result.eigenvalues[k + 1, j]) > g_tolerance):
             # A clean sign change of branch j: Brent's method on its g, continued from V_k.
@@ -374,10 +368,10 @@ def refine_flutter_points(points: FlutterPoints, result: FlutterResult,
             # the counting bisection below instead.
             ends = {lo: raw_damping(p_k[j]), hi: raw_damping(result.eigenvalues[k + 1, j])}
 
-            def g_of(speed, j=j, p_k=p_k, v_k=v_k, ends=ends):
+            def g_of(speed, j=j, at_k=at_k, ends=ends):
                 if speed in ends:
                     return ends[speed]
-                g = raw_damping(step(speed, p_k, v_k)[0][j])
+                g = raw_damping(step(speed, at_k).roots[j])
                 if not np.isfinite(g):
                     raise _BranchLost
                 return g
@@ -387,32 +381,31 @@ def refine_flutter_points(points: FlutterPoints, result: FlutterResult,
             except _BranchLost:
                 pass
             else:
-                p_at, v_at = step(speed, p_k, v_k)
-                speeds[c], freqs[c] = speed, p_at[j].imag / (2.0 * np.pi)
-                vec = np.abs(v_at[:, j])
+                at = step(speed, at_k)
+                speeds[c], freqs[c] = speed, at.roots[j].imag / (2.0 * np.pi)
+                vec = np.abs(at.vectors[:, j])
                 parts[c] = vec / max(vec.max(), 1e-300)
                 continue
         # Otherwise g rises from (numerically) zero, as at a coalescence of undamped roots:
         # bisection on the number of unstable roots. At a coalescence the two merging roots
         # have the same vector, so which branch label takes the unstable one is arbitrary, but
         # the number of roots with g > 0 is not.
-        p_lo, v_lo = p_k, v_k
-        p_hi, v_hi = result.eigenvalues[k + 1], result.eigenvectors[k + 1]
-        target = n_unstable(p_lo) + rank + 1
+        at_lo, at_hi = at_k, result.at_speed(k + 1)
+        target = n_unstable(at_lo.roots) + rank + 1
         while hi - lo > relative_tolerance * hi:
             mid = 0.5 * (lo + hi)
-            p_mid, v_mid = step(mid, p_lo, v_lo)
-            if n_unstable(p_mid) >= target:
-                hi, p_hi, v_hi = mid, p_mid, v_mid
+            at_mid = step(mid, at_lo)
+            if n_unstable(at_mid.roots) >= target:
+                hi, at_hi = mid, at_mid
             else:
-                lo, p_lo, v_lo = mid, p_mid, v_mid
-        g_hi = damping(p_hi)
-        new = np.flatnonzero((g_hi > 0.0) & ~(damping(p_lo) > 0.0))
+                lo, at_lo = mid, at_mid
+        g_hi = damping(at_hi.roots)
+        new = np.flatnonzero((g_hi > 0.0) & ~(damping(at_lo.roots) > 0.0))
         j_hi = int(new[np.argmin(g_hi[new])]) if new.size else j
-        j_lo = int(np.argmin(np.abs(p_lo - p_hi[j_hi])))
+        j_lo = int(np.argmin(np.abs(at_lo.roots - at_hi.roots[j_hi])))
         speeds[c] = lo
-        freqs[c] = p_lo[j_lo].imag / (2.0 * np.pi)
-        vec = np.abs(v_hi[:, j_hi])
+        freqs[c] = at_lo.roots[j_lo].imag / (2.0 * np.pi)
+        vec = np.abs(at_hi.vectors[:, j_hi])
         parts[c] = vec / max(vec.max(), 1e-300)
 
     ref = reference_logdet(system.omega_rads)

@@ -36,11 +36,18 @@ def spline_nodes(model: WingModel, max_points: int = DEFAULT_SPLINE_POINTS) -> n
     return nodes[spread_subset(model.mesh.nodes_m[nodes], max_points)]
 
 
+def exposed_planform(geometry, extension_m: float) -> WingPlanform:
+    """Planform of the wing outside the fuselage at extension e [m]: Y in [max(e - span, 0), e]
+    (docs/method.md §7). ``geometry`` has ``span_m``, ``chord_m`` and ``naca_designation``
+    (:class:`~telewing.geometry.settings.GeometrySettings` or
+    :class:`~telewing.study.settings.PlanformSettings`)."""
+    return WingPlanform(max(extension_m - geometry.span_m, 0.0), extension_m, geometry.chord_m,
+                        0.0, geometry.naca_designation)
+
+
 def wing_planform(model: WingModel) -> WingPlanform:
     """Exposed planform of the wing at its extension (SI)."""
-    g = model.settings.geometry
-    e = model.extension_m
-    return WingPlanform(max(e - g.span_m, 0.0), e, g.chord_m, 0.0, g.naca_designation)
+    return exposed_planform(model.settings.geometry, model.extension_m)
 
 
 def wing_modal_basis(

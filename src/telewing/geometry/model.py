@@ -20,6 +20,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..fem.kinds import ELEMENT_KINDS
 from ..fem.mesh import ElementBlock, Mesh
 from .layout import WingLayout
 from .sets import FaceSet
@@ -29,7 +30,6 @@ from .settings import WingSettings
 PART_ORDER = ("upper_skin", "lower_skin", "front_spar", "rear_spar", "ribs", "trailing_edge",
               "actuator_upper", "actuator_middle", "actuator_lower")
 SOLID_PARTS = ("actuator_upper", "actuator_middle", "actuator_lower")
-_KIND_ORDER = ("quad4_shell", "tri3_shell", "hex8", "wedge6")
 #: Distance from the plane Z = 0 within which a wing node lies on the mid-plane [m].
 MIDPLANE_TOL_M = 1e-6
 
@@ -183,7 +183,7 @@ def assemble_wing_mesh(settings: WingSettings, layout: WingLayout, wing, middle,
     for part in PART_ORDER:
         if part not in parts:
             continue
-        for kind in _KIND_ORDER:
+        for kind in ELEMENT_KINDS:  # blocks of a part in the registry's order
             conn = parts[part].get(kind)
             if conn is None or len(conn) == 0:
                 continue

@@ -10,6 +10,9 @@ Definitions (vectorised over all elements of a block):
   rectangle or a rectangular box; <= 0 for an inverted corner. Triangles and wedges are
   normalised by 2/sqrt(3) so that the equilateral shape scores 1 (capped at 1).
 - Aspect ratio: longest over shortest edge of the element (1 for a square or a cube).
+
+The corner stencils, edges and normalisations of each kind are those of
+:mod:`telewing.fem.kinds` (``corners``, ``edges``, ``corner_scale``).
 """
 
 from __future__ import annotations
@@ -19,22 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..fem.kinds import element_kind
 from ..fem.mesh import Mesh
-
-#: Corner stencils: (corner, edge-neighbour 1, 2[, 3]) in gmsh node order, right-handed.
-_HEX_CORNERS = np.array([[0, 1, 3, 4], [1, 2, 0, 5], [2, 3, 1, 6], [3, 0, 2, 7],
-                         [4, 7, 5, 0], [5, 4, 6, 1], [6, 5, 7, 2], [7, 6, 4, 3]])
-_WEDGE_CORNERS = np.array([[0, 1, 2, 3], [1, 2, 0, 4], [2, 0, 1, 5],
-                           [3, 5, 4, 0], [4, 3, 5, 1], [5, 4, 3, 2]])
-_EDGES = {
-    "quad4_shell": [(0, 1), (1, 2), (2, 3), (3, 0)],
-    "tri3_shell": [(0, 1), (1, 2), (2, 0)],
-    "hex8": [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
-             (0, 4), (1, 5), (2, 6), (3, 7)],
-    "wedge6": [(0, 1), (1, 2), (2, 0), (3, 4), (4, 5), (5, 3), (0, 3), (1, 4), (2, 5)],
-    "rod2": [(0, 1)],
-}
-_EQUILATERAL = 2.0 / np.sqrt(3.0)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -49,41 +38,39 @@ def scaled_jacobian(xyz: np.ndarray, kind: str) -> np.ndarray:
     xyz : ndarray, shape (n_elements, n_nodes, 3)
         Node coordinates [m] in gmsh order.
     kind : str
-        Element kind of :data:`telewing.fem.mesh.ELEMENT_KINDS`.
+        Element kind of :data:`telewing.fem.kinds.ELEMENT_KINDS`.
 
     Returns
     -------
     ndarray, shape (n_elements,)
         In [-1, 1]; rods return 1.
     """
-    if kind in ("quad4_shell", "tri3_shell"):
-        nn = xyz.shape[1]
-        i = np.arange(nn)
+    k = element_kind(kind)
+    if k.family == "shell":
+        corners = np.array(k.corners)
         # Newell's element normal (the sum of the edge cross products): zero only when the
         # element has no area at all, which scores 0
-        newell = np.cross(xyz[:, i], xyz[:, (i + 1) % nn]).sum(axis=1)
+        newell = np.cross(xyz[:, corners[:, 0]], xyz[:, corners[:, 1]]).sum(axis=1)
         size = np.linalg.norm(newell, axis=1, keepdims=True)
         normal = np.divide(newell, size, out=np.zeros_like(newell), where=size > 0)
-        e1 = _unit(xyz[:, (i + 1) % nn] - xyz[:, i])
-        e2 = _unit(xyz[:, (i - 1) % nn] - xyz[:, i])
+        e1 = _unit(xyz[:, corners[:, 1]] - xyz[:, corners[:, 0]])
+        e2 = _unit(xyz[:, corners[:, 2]] - xyz[:, corners[:, 0]])
         sj = np.einsum("eck,ek->ec", np.cross(e1, e2), normal).min(axis=1)
-        return np.minimum(sj * _EQUILATERAL, 1.0) if nn == 3 else sj
-    if kind in ("hex8", "wedge6"):
-        stencil = _HEX_CORNERS if kind == "hex8" else _WEDGE_CORNERS
+        return np.minimum(sj * k.corner_scale, 1.0) if k.corner_scale != 1.0 else sj
+    if k.family == "solid":
+        stencil = np.array(k.corners)
         base = xyz[:, stencil[:, 0]]
-        e = [_unit(xyz[:, stencil[:, k]] - base) for k in (1, 2, 3)]
+        e = [_unit(xyz[:, stencil[:, j]] - base) for j in (1, 2, 3)]
         det = np.einsum("eck,eck->ec", np.cross(e[0], e[1]), e[2])
-        if kind == "wedge6":
-            det = np.minimum(det * _EQUILATERAL, 1.0)
+        if k.corner_scale != 1.0:
+            det = np.minimum(det * k.corner_scale, 1.0)
         return det.min(axis=1)
-    if kind == "rod2":
-        return np.ones(xyz.shape[0])
-    raise ValueError(f"unknown element kind {kind!r}")
+    return np.ones(xyz.shape[0])
 
 
 def aspect_ratio(xyz: np.ndarray, kind: str) -> np.ndarray:
     """Longest over shortest edge length of each element, shape (n_elements,)."""
-    edges = np.array(_EDGES[kind])
+    edges = np.array(element_kind(kind).edges)
     length = np.linalg.norm(xyz[:, edges[:, 1]] - xyz[:, edges[:, 0]], axis=-1)
     return length.max(axis=1) / length.min(axis=1)
 

@@ -11,8 +11,7 @@ Construction (OpenCASCADE kernel, wing-local coordinates, metres):
 2. Each rib bay is one OCC extrusion of all seven faces along y. OCC sweeps the shared edges
    once, so neighbouring cells share their lateral faces: the skin-spar, skin-rib, spar-rib and
    skin-actuator junctions are conforming by construction (the same effect as a
-   BooleanFragments of separately built parts, at a fraction of its cost: a fragment of the
-   separately extruded coarse model measured 9-15 s against 0.5 s for this construction).
+   BooleanFragments of separately built parts, at a fraction of its cost: docs/geometry.md).
    The top faces of a bay are the bottom faces of the next bay and the ribs of that station.
 3. Faces and volumes get their part from the cells that own them: a lateral face owned by one
    cell is skin (upper or lower by its centroid) or the trailing-edge web, a face shared by the
@@ -44,13 +43,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fem.faces import face_areas, face_normals
+from ..fem.kinds import ELEMENT_KINDS
 from .layout import WingLayout, build_layout
 from .settings import WingSettings
 
 #: Cell roles of the section, in construction order.
 CELLS = ("le", "front", "act_u", "slot", "act_l", "rear", "te")
-#: gmsh element type -> (telewing kind, node count).
-_GMSH_TYPES = {2: ("tri3_shell", 3), 3: ("quad4_shell", 4), 5: ("hex8", 8), 6: ("wedge6", 6)}
+#: gmsh element type -> telewing kind, of the shells and solids read back (gmsh meshes no rods).
+_GMSH_KINDS = {k.gmsh_type: k for k in ELEMENT_KINDS.values() if k.family != "rod"}
 #: Node order reversal of a face (flips its right-hand normal).
 _FLIP = {4: [0, 3, 2, 1], 3: [0, 2, 1]}
 #: gmsh 2-D algorithms.
@@ -390,10 +390,11 @@ class _Reader:
         for tag in tags:
             types, _, node_tags = self.gmsh.model.mesh.getElements(dim, tag)
             for t, nt in zip(types, node_tags, strict=True):
-                if t not in _GMSH_TYPES:
+                if t not in _GMSH_KINDS:
                     raise RuntimeError(f"gmsh produced element type {t} on entity ({dim}, {tag})")
-                kind, nn = _GMSH_TYPES[t]
-                acc.setdefault(kind, []).append(self.row[np.asarray(nt, np.int64)].reshape(-1, nn))
+                kind = _GMSH_KINDS[t]
+                acc.setdefault(kind.name, []).append(
+                    self.row[np.asarray(nt, np.int64)].reshape(-1, kind.n_nodes))
         return {k: np.concatenate(v) for k, v in acc.items()}
 
     def surfaces(self, tags, direction) -> dict[str, np.ndarray]:

@@ -7,7 +7,7 @@ in the target directory, then ``os.replace``, so a reader never sees a half-writ
 Always written:
 
 - cell data ``part_id`` (index of the block's name in :func:`part_names` order),
-  ``element_kind`` (index in :data:`telewing.fem.mesh.ELEMENT_KINDS` order: 0 quad4_shell,
+  ``element_kind`` (index in :data:`telewing.fem.kinds.ELEMENT_KINDS` order: 0 quad4_shell,
   1 tri3_shell, 2 hex8, 3 wedge6, 4 rod2) and ``thickness_m`` (shell thickness [m], 0 for
   other kinds);
 - point data ``set_<name>`` (1 on the nodes of every node set of the mesh, else 0).
@@ -24,13 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fem.mesh import ELEMENT_KINDS, SHELL_KINDS, Mesh
-
-#: telewing element kind -> meshio cell type.
-MESHIO_TYPES = {"quad4_shell": "quad", "tri3_shell": "triangle", "hex8": "hexahedron",
-                "wedge6": "wedge", "rod2": "line"}
-#: gmsh -> VTK node order of the wedge (VTK's first triangle faces away from the second).
-_WEDGE_GMSH_TO_VTK = [0, 2, 1, 3, 5, 4]
+from ..fem.kinds import ELEMENT_KINDS, element_kind
+from ..fem.mesh import Mesh
 
 
 def part_names(mesh: Mesh) -> tuple[str, ...]:
@@ -39,7 +34,10 @@ def part_names(mesh: Mesh) -> tuple[str, ...]:
 
 
 def _vtk_connectivity(kind: str, conn: np.ndarray) -> np.ndarray:
-    return conn[:, _WEDGE_GMSH_TO_VTK] if kind == "wedge6" else conn
+    """Connectivity in VTK node order (the wedge's differs from gmsh's: VTK's first triangle
+    faces away from the second)."""
+    order = element_kind(kind).vtk_node_order
+    return conn if order is None else conn[:, list(order)]
 
 
 def _split_cell_field(name: str, value, sizes: list[int]) -> list[np.ndarray]:
@@ -92,13 +90,14 @@ def write_vtu(path, mesh: Mesh, point_data: Mapping | None = None,
     sizes = [b.n_elements for b in mesh.blocks]
     names = part_names(mesh)
     kinds = list(ELEMENT_KINDS)
-    cells = [(MESHIO_TYPES[b.kind], _vtk_connectivity(b.kind, b.connectivity))
+    cells = [(element_kind(b.kind).meshio_type, _vtk_connectivity(b.kind, b.connectivity))
              for b in mesh.blocks]
     cdata = {
         "part_id": [np.full(b.n_elements, names.index(b.name), np.int32) for b in mesh.blocks],
         "element_kind": [np.full(b.n_elements, kinds.index(b.kind), np.int32)
                          for b in mesh.blocks],
-        "thickness_m": [b.thickness_m if b.kind in SHELL_KINDS else np.zeros(b.n_elements)
+        "thickness_m": [b.thickness_m if element_kind(b.kind).is_shell
+                        else np.zeros(b.n_elements)
                         for b in mesh.blocks],
     }
     for name, value in (cell_data or {}).items():

@@ -29,7 +29,8 @@ from matplotlib.lines import Line2D
 from matplotlib.tri import Triangulation
 
 from ..fem.dofs import build_dof_map
-from ..fem.mesh import SHELL_KINDS, Mesh
+from ..fem.kinds import element_kind
+from ..fem.mesh import Mesh
 from ..io.files import write_atomic
 
 #: Modes drawn per model (the first ones).
@@ -88,7 +89,7 @@ def skin_triangles(mesh: Mesh, part: str = SKIN_PART) -> tuple[np.ndarray, np.nd
     """
     tris = []
     for b in mesh.blocks:
-        if b.name != part or b.kind not in SHELL_KINDS:
+        if b.name != part or not element_kind(b.kind).is_shell:
             continue
         c = b.connectivity
         tris += [c[:, [0, 1, 2]], c[:, [0, 2, 3]]] if c.shape[1] == 4 else [c]

@@ -24,6 +24,7 @@ import dataclasses
 import hashlib
 import io
 import json
+import logging
 import math
 import pickle
 from collections.abc import Callable, Mapping
@@ -35,6 +36,8 @@ import numpy as np
 
 from .. import __version__
 from ..io.files import write_atomic
+
+log = logging.getLogger(__name__)
 
 
 def canonical(value):
@@ -196,7 +199,9 @@ class StageStore:
         """``(value, reused)``: the stored result, or ``compute()`` stored now."""
         value = self.load(stage, key)
         if value is not None:
+            log.debug("cache: %s %s reused", stage, key)
             return value, True
+        log.debug("cache: %s %s computed", stage, key)
         value = compute()
         self.save(stage, key, value)
         return value, False

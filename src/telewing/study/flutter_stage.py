@@ -26,24 +26,14 @@ from ..flutter import (
     FlutterResult,
     ModalBasis,
     find_flutter_points,
+    flutter_method,
     refine_flutter_points,
-    solve_p_method,
-    solve_pk,
 )
 
 # SPLINE_NODE_SET: the upper skin outside the fuselage (upper and lower skin nodes share (x, y),
 # which would make the spline singular; the skins move together in the bending and torsion
 # modes that flutter); re-exported for the study's callers.
-from ..flutter.wing import (
-    SPLINE_NODE_SET,  # noqa: F401
-    )
-from ..geometry.settings import GeometrySettings
-
-
-def exposed_planform(geometry: GeometrySettings, extension_m: float) -> WingPlanform:
-    """Planform of the wing outside the fuselage at extension e: Y in [max(e - span, 0), e]."""
-    return WingPlanform(max(extension_m - geometry.span_m, 0.0), extension_m, geometry.chord_m,
-                        0.0, geometry.naca_designation)
+from ..flutter.wing import SPLINE_NODE_SET, exposed_planform  # noqa: F401 (re-exported)
 
 
 @dataclass(frozen=True)
@@ -255,10 +245,10 @@ def flutter_point(basis: ModalBasis, planform: WingPlanform, altitude_m: float,
         aero = state_aerodynamics(basis, planform, settings)
     system = condition_system(basis, aero, planform.chord_m, altitude_m, aoa_rad)
     speeds = np.linspace(settings.speed_min_mps, settings.speed_max_mps, settings.n_speeds)
-    solve = solve_pk if settings.method == "pk" else solve_p_method
+    method = flutter_method(settings.method)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = solve(system, speeds, tracking=settings.tracking)
+        result = method.solve(system, speeds, tracking=settings.tracking)
         points = find_flutter_points(result, hump_peak_g=settings.hump_peak_g)
         failure = None
         if settings.refine:

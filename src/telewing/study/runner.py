@@ -1,16 +1,17 @@
 """The whole study: settings -> flutter boundaries of every morph state (issue 7).
 
 :func:`run_study` runs the stages of :mod:`telewing.study.stages` in order, stores every result
-in the run folder's cache (:class:`~telewing.study.cache.StageStore`) under a key of the
-settings it reads (:data:`STAGE_SETTINGS`) and the keys of the stages whose results it reads,
-and reuses what is still valid:
+in the run folder's cache (:class:`~telewing.study.cache.StageStore`) under a key derived from
+the settings object the stage takes (:mod:`telewing.study.settings`), the keys of the stages
+whose results it reads and its own arguments, and reuses what is still valid:
 
-    mesh            key(geometry, mesh)
-    reference       key(mesh, supports, reference, modes.n_modes)
-    identification  key(reference, supports, identification, modes)   (the swarm)
-    state(e)        key(identification, e, supports, rod area, modes.n_modes)
-    aero(e)         key(state(e), flutter modes, spline points cap, panels, piston theory)
-    point(e, h, a)  key(aero(e), structural damping, speeds, solver, altitude, angle of attack)
+    mesh            key(WingSettings)
+    reference       key(mesh, ReferenceSettings)
+    identification  key(reference, IdentificationStageSettings)        (the swarm)
+    state(e)        key(identification, e, StateSettings)
+    check(e)        key(identification, e, CheckSettings)
+    aero(e)         key(state(e), AeroSettings)
+    point(e, h, a)  key(aero(e), PointSettings, altitude, angle of attack)
 
 so a changed flutter setting recomputes at most the states' aerodynamic set-ups and the flutter
 points (never the swarm), a changed extension list only the new states, and an interrupted run
@@ -34,12 +35,11 @@ single tasks). Computation does not print: progress is reported through ``progre
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from types import MappingProxyType
 
 from .. import __version__
 from ..config import Config
@@ -47,11 +47,19 @@ from ..equivalence.pso import SwarmState
 from ..geometry.model import WingMesh
 from .cache import StageStore, dumps, loads, settings_key
 from .flutter_stage import FlutterPointResult, flutter_point, state_aerodynamics
+from .settings import (
+    AeroSettings,
+    BasisSettings,
+    CheckSettings,
+    IdentificationStageSettings,
+    PointSettings,
+    ReferenceSettings,
+    StateSettings,
+)
 from .stages import (
     IdentificationStageResult,
     ReferenceResult,
     StateResult,
-    identification_settings,
     identification_stage,
     mesh_stage,
     reference_stage,
@@ -186,86 +194,30 @@ def study_executor(workers: int = 1, scheduler: str | None = None):
 
 
 def _state_task(payload: bytes) -> bytes:
-    wing_payload, extension_m, parameters, config = loads(payload)
-    return dumps(state_stage(loads(wing_payload), extension_m, parameters, config))
+    wing_payload, extension_m, parameters, settings = loads(payload)
+    return dumps(state_stage(loads(wing_payload), extension_m, parameters, settings))
 
 
 def _aero_task(payload: bytes) -> bytes:
-    basis, planform, flutter = loads(payload)
-    return dumps(state_aerodynamics(basis, planform, flutter))
+    basis, planform, settings = loads(payload)
+    return dumps(state_aerodynamics(basis, planform, settings))
 
 
 def _point_task(payload: bytes) -> bytes:
-    basis, planform, altitude_m, aoa_rad, flutter, extension_m, aero = loads(payload)
-    return dumps(flutter_point(basis, planform, altitude_m, aoa_rad, flutter, extension_m,
+    basis, planform, altitude_m, aoa_rad, settings, extension_m, aero = loads(payload)
+    return dumps(flutter_point(basis, planform, altitude_m, aoa_rad, settings, extension_m,
                                aero))
 
 
 # ---------------------------------------------------------------------------------- driver
 
 
-#: Fields of the geometry that a morph state's exposed planform reads (docs/study.md).
-_PLANFORM = ("geometry.span_m", "geometry.chord_m", "geometry.naca_designation")
-
-#: The settings each cached stage reads from the configuration, as ``table`` (every field) or
-#: ``table.field`` of :class:`~telewing.config.Config` (``mesh`` is the preset with its
-#: overrides applied). A stage's key hashes these values, the keys of the stages whose results
-#: it reads (:func:`stage_keys`, :func:`state_key`, :func:`aero_key`, :func:`point_key`) and its
-#: own arguments (extension [m], altitude [m], angle of attack [rad]); docs/study.md.
-STAGE_SETTINGS: Mapping[str, tuple[str, ...]] = MappingProxyType({
-    "mesh": ("geometry", "mesh"),
-    "reference": ("geometry.extension_min_m", "supports", "reference", "modes.n_modes"),
-    "identification": (*_PLANFORM, "supports", "reference.pressure_pa",
-                       "identification.method", "identification.rod_area_m2",
-                       "identification.fitness", "modes.n_modes",
-                       "modes.n_correlation_modes"),
-    "state": (*_PLANFORM, "supports", "identification.rod_area_m2", "modes.n_modes"),
-    "aero": ("flutter.n_modes", "flutter.spline_max_points", "flutter.n_span_panels",
-             "flutter.n_chord_panels", "flutter.chordwise_spacing", "flutter.faces",
-             "flutter.coefficients", "flutter.aero_damping"),
-    "check": ("supports", "reference", "identification.rod_area_m2", "identification.fitness",
-              "modes.n_modes", "modes.n_correlation_modes"),
-    "point": ("flutter.structural_damping_g", "flutter.speed_min_mps", "flutter.speed_max_mps",
-              "flutter.n_speeds", "flutter.method", "flutter.tracking", "flutter.refine",
-              "flutter.hump_peak_g"),
-})
-
-#: The identification settings read by each ``[identification] method`` besides those of
-#: ``STAGE_SETTINGS["identification"]``: the swarm and its search box, or the given rods.
-IDENTIFICATION_METHOD_SETTINGS: Mapping[str, tuple[str, ...]] = MappingProxyType({
-    "swarm": tuple(f"identification.{name}" for name in (
-        "n_particles", "n_iterations", "inertia", "cognitive", "social", "seed",
-        "youngs_modulus_min_pa", "youngs_modulus_max_pa", "gap_min_m", "gap_max_m",
-        "length_coefficient_min", "length_coefficient_max")),
-    "given": tuple(f"identification.{name}" for name in (
-        "given_youngs_modulus_pa", "given_gap_m", "given_length_coefficient")),
-})
-
-
-def setting_value(config: Config, name: str):
-    """The value of the setting ``table`` or ``table.field`` of ``config`` (SI units); the
-    ``mesh`` table is the mesh settings it resolves to (preset and overrides)."""
-    table, _, field_name = name.partition(".")
-    value = getattr(config, table)
-    if not field_name:
-        return value.mesh_settings() if table == "mesh" else value
-    return getattr(value, field_name)
-
-
-def stage_settings(config: Config, stage: str) -> dict[str, object]:
-    """The settings that ``stage`` (a key of :data:`STAGE_SETTINGS`) reads, name -> value."""
-    names = STAGE_SETTINGS[stage]
-    if stage == "identification":
-        names = names + IDENTIFICATION_METHOD_SETTINGS[config.identification.method]
-    return {name: setting_value(config, name) for name in names}
-
-
 def stage_keys(config: Config) -> dict[str, str]:
     """Cache keys of the mesh, reference and identification stages of a configuration."""
-    mesh = settings_key("mesh", stage_settings(config, "mesh"))
-    reference = settings_key("reference", mesh, stage_settings(config, "reference"))
+    mesh = settings_key("mesh", config.wing_settings())
+    reference = settings_key("reference", mesh, ReferenceSettings.of(config))
     identification = settings_key("identification", reference,
-                                  stage_settings(config, "identification"))
+                                  IdentificationStageSettings.of(config))
     return {"mesh": mesh, "reference": reference, "identification": identification}
 
 
@@ -273,39 +225,38 @@ def state_key(config: Config, identification_key: str, extension_m: float) -> st
     """Key of the morph state at ``extension_m`` [m] (its modes; not its flutter basis, which
     is rebuilt from them for the current flutter settings)."""
     return settings_key("state", identification_key, float(extension_m),
-                        stage_settings(config, "state"))
+                        StateSettings.of(config))
 
 
 def check_key(config: Config, identification_key: str, extension_m: float) -> str:
     """Key of the correlation of the state at ``extension_m`` [m] with its own contact
     reference (:func:`telewing.equivalence.states.correlate_state`)."""
     return settings_key("check", identification_key, float(extension_m),
-                        stage_settings(config, "check"))
+                        CheckSettings.of(config))
 
 
-def check_state(wing: WingMesh, extension_m: float, parameters, config: Config):
+def check_state(wing: WingMesh, extension_m: float, parameters, settings: CheckSettings):
     """The rod model of the state at ``extension_m`` [m] against that state's contact
-    reference, with the study's settings (a :class:`~telewing.equivalence.states.
-    StateCorrelation`)."""
+    reference (a :class:`~telewing.equivalence.states.StateCorrelation`)."""
     from ..equivalence.states import correlate_state
 
+    st = settings.state
     return correlate_state(
-        wing, extension_m, parameters, config.supports.support_settings(),
-        n_modes=config.modes.n_correlation_modes, modes_computed=config.modes.n_modes,
-        base_state=config.reference.modal_base_state,
-        pressure_pa=config.reference.pressure_pa, area_m2=config.identification.rod_area_m2,
-        measure=config.identification.fitness)
+        wing, extension_m, parameters, st.supports,
+        n_modes=settings.n_correlation_modes, modes_computed=st.n_modes,
+        base_state=settings.base_state, pressure_pa=settings.pressure_pa,
+        area_m2=st.area_m2, measure=settings.fitness)
 
 
 def aero_key(config: Config, state_key_: str) -> str:
     """Key of a state's aerodynamic set-up (panels, spline, piston theory)."""
-    return settings_key("aero", state_key_, stage_settings(config, "aero"))
+    return settings_key("aero", state_key_, AeroSettings.of(config.flutter))
 
 
 def point_key(config: Config, state_key_: str, altitude_m: float, aoa_rad: float) -> str:
     """Key of the flutter point of a state at altitude ``altitude_m`` [m] and angle of attack
     ``aoa_rad`` [rad] (it reads the state's aerodynamic set-up: :func:`aero_key`)."""
-    return settings_key("point", aero_key(config, state_key_), stage_settings(config, "point"),
+    return settings_key("point", aero_key(config, state_key_), PointSettings.of(config.flutter),
                         float(altitude_m), float(aoa_rad))
 
 
@@ -322,7 +273,7 @@ def flutter_state(state: StateResult, wing: WingMesh, config: Config) -> StateRe
         raise RuntimeError(f"extension {1e3 * state.extension_m:g} mm: only "
                            f"{state.frequencies_hz.size} modes converged, the flutter stage "
                            f"needs {config.flutter.n_modes}")
-    return with_flutter_basis(state, wing, config.flutter)
+    return with_flutter_basis(state, wing, BasisSettings.of(config.flutter))
 
 
 def _timed(wall: dict, name: str, fn):
@@ -371,7 +322,7 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     say(f"mesh: {wing.mesh.nodes_m.shape[0]} nodes")
     say("reference: contact static solve and modes at "
         f"e = {1e3 * config.geometry.extension_min_m:g} mm")
-    reference = stage("reference", lambda: reference_stage(wing, config))
+    reference = stage("reference", lambda: reference_stage(wing, ReferenceSettings.of(config)))
 
     n_it = config.identification.n_iterations
 
@@ -388,20 +339,20 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         # swarm continues from its last completed iteration (docs/study.md)
         key = keys["identification"]
         start = store.load_checkpoint("identification", key)
-        settings = identification_settings(config)
-        if isinstance(start, SwarmState) and start.fits(settings.pso,
-                                                        *settings.bounds.search_box()):
+        settings = IdentificationStageSettings.of(config)
+        swarm = settings.swarm
+        if (swarm is not None and isinstance(start, SwarmState)
+                and start.fits(swarm.pso, *swarm.bounds.search_box())):
             say(f"identification: resuming the swarm at iteration {start.iteration}/{n_it}")
         else:
             start = None
         return identification_stage(
-            wing, reference, config, swarm_progress, start=start,
+            wing, reference, settings, swarm_progress, start=start,
             on_state=lambda state: store.save_checkpoint("identification", key, state))
 
     ident = stage("identification", identify_from_checkpoint)
     store.drop_checkpoint("identification", keys["identification"])  # its result is stored
-    ident = replace(ident, reference_state=with_flutter_basis(ident.reference_state, wing,
-                                                              config.flutter))
+    ident = replace(ident, reference_state=flutter_state(ident.reference_state, wing, config))
 
     extensions = config.study.extensions_m
     conditions = config.study.conditions()
@@ -435,13 +386,13 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
                 aeros[i] = store.load("aero", a_keys[i])
                 reused[f"aero {1e3 * extensions[i]:g}"] = aeros[i] is not None
             if aeros[i] is None:  # the spline first, then the points
-                payload = dumps((s.basis, s.planform, config.flutter))
+                payload = dumps((s.basis, s.planform, AeroSettings.of(config.flutter)))
                 pending[executor.submit(_aero_task, payload)] = ("aero", i, None)
                 return
             for j in todo:
                 h, a = conditions[j]
-                payload = dumps((s.basis, s.planform, h, a, config.flutter, s.extension_m,
-                                 aeros[i]))
+                payload = dumps((s.basis, s.planform, h, a, PointSettings.of(config.flutter),
+                                 s.extension_m, aeros[i]))
                 pending[executor.submit(_point_task, payload)] = ("point", i, j)
 
         def finish_state(i: int, s: StateResult, hit: bool) -> None:
@@ -462,7 +413,7 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
                 continue
             if wing_payload is None:
                 wing_payload = dumps(wing)
-            payload = dumps((wing_payload, e, ident.parameters, config))
+            payload = dumps((wing_payload, e, ident.parameters, StateSettings.of(config)))
             pending[executor.submit(_state_task, payload)] = ("state", i, None)
 
         while pending:
@@ -516,7 +467,7 @@ def _state_checks(config, store, identification_key, wing, ident, reused, wall, 
         name = f"check {1e3 * e:g}"
         value, hit = store.get_or_compute(
             "check", check_key(config, identification_key, e),
-            lambda e=e: check_state(wing, e, ident.parameters, config))
+            lambda e=e: check_state(wing, e, ident.parameters, CheckSettings.of(config)))
         reused[name] = hit
         verdict = "all bounds hold" if not value.misses else "; ".join(value.misses)
         say(f"{name} mm: {'reused' if hit else 'done'} against the contact reference there: "

@@ -1,11 +1,17 @@
 """The stages of the study as plain functions taking and returning frozen results
 (docs/method.md §1).
 
-    mesh_stage            WingSettings                  -> WingMesh (gmsh, once)
-    reference_stage       WingMesh, Config              -> ReferenceResult   (e = extension_min)
-    identification_stage  WingMesh, ReferenceResult, .. -> IdentificationStageResult
-    state_stage           WingMesh, e, RodParameters, . -> StateResult       (any e)
-    flutter_point         (telewing.study.flutter_stage) -> FlutterPointResult
+    mesh_stage            WingSettings                        -> WingMesh (gmsh, once)
+    reference_stage       WingMesh, ReferenceSettings         -> ReferenceResult (e_min)
+    identification_stage  WingMesh, ReferenceResult,
+                          IdentificationStageSettings         -> IdentificationStageResult
+    state_stage           WingMesh, e, RodParameters,
+                          StateSettings                       -> StateResult (any e)
+    with_flutter_basis    StateResult, WingMesh, BasisSettings -> StateResult with its basis
+    state_aerodynamics, flutter_point (telewing.study.flutter_stage)
+
+Each stage takes the settings object it reads (:mod:`telewing.study.settings`), never the
+whole configuration; its cache key is derived from that object (:mod:`telewing.study.runner`).
 
 The reference is the frictionless hard-contact model (:mod:`telewing.contact.reference`); the
 identification and correlation use :mod:`telewing.equivalence.wing`. Results hold arrays only
@@ -21,19 +27,17 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..aero.panels import WingPlanform
-from ..config import Config, FlutterConfig
 from ..contact.reference import (
     build_reference_model,
     contact_layout,
     reference_modes,
     reference_static,
 )
-from ..equivalence.identify import ParameterBounds, bound_notes
-from ..equivalence.pso import PSOSettings, SwarmState
+from ..equivalence.identify import bound_notes
+from ..equivalence.pso import SwarmState
 from ..equivalence.rods import RodParameters
 from ..equivalence.wing import (
     Correlation,
-    IdentificationSettings,
     build_equivalent_model,
     correlate,
     equivalent_modes,
@@ -48,6 +52,12 @@ from ..geometry.settings import WingSettings
 from ..geometry.wing_mesh import build_wing_mesh
 from ..modal.classes import ModeClasses, wing_mode_classes
 from .flutter_stage import exposed_planform
+from .settings import (
+    BasisSettings,
+    IdentificationStageSettings,
+    ReferenceSettings,
+    StateSettings,
+)
 
 
 def mesh_stage(settings: WingSettings) -> WingMesh:
@@ -98,41 +108,29 @@ class ReferenceResult:
     seconds: dict
 
 
-def reference_stage(wing: WingMesh, config: Config) -> ReferenceResult:
-    """Static and modal solution of the contact reference at ``extension_min``.
+def reference_stage(wing: WingMesh, settings: ReferenceSettings) -> ReferenceResult:
+    """Static and modal solution of the contact reference at ``settings.extension_m``.
 
     Parameters
     ----------
     wing : WingMesh
-    config : Config
-        ``supports``, ``reference`` (pressure [Pa], modal base state), ``modes.n_modes``.
+    settings : ReferenceSettings
+        Extension [m], supports, pressure [Pa], modal base state, number of modes.
     """
-    e = config.geometry.extension_min_m
-    ref = build_reference_model(wing.at_extension(e), config.supports.support_settings())
+    e = settings.extension_m
+    ref = build_reference_model(wing.at_extension(e), settings.supports)
     t0 = time.perf_counter()
-    static = reference_static(ref, config.reference.pressure_pa)
+    static = reference_static(ref, settings.pressure_pa)
     t1 = time.perf_counter()
-    base = static if config.reference.modal_base_state == "loaded" else None
-    modes = reference_modes(ref, config.modes.n_modes, base_state=base)
+    base = static if settings.base_state == "loaded" else None
+    modes = reference_modes(ref, settings.n_modes, base_state=base)
     classes = wing_mode_classes(ref.model.mesh, ref.dofmap, ref.m, modes.phi)
     t2 = time.perf_counter()
     n_closed = tuple(int(np.count_nonzero(s.closed)) for s in static.interfaces)
     return ReferenceResult(extension_m=e, u_m=static.u, static_converged=bool(static.converged),
                            n_closed=n_closed, modes=modes, classes=classes,
-                           base_state=config.reference.modal_base_state,
+                           base_state=settings.base_state,
                            seconds={"static_s": t1 - t0, "modes_s": t2 - t1})
-
-
-def identification_settings(config: Config) -> IdentificationSettings:
-    """The identification settings of the equivalence stage from the configuration."""
-    c = config.identification
-    return IdentificationSettings(
-        pso=PSOSettings(c.n_particles, c.n_iterations, c.inertia, c.cognitive, c.social,
-                        c.seed),
-        bounds=ParameterBounds((c.youngs_modulus_min_pa, c.youngs_modulus_max_pa),
-                               (c.gap_min_m, c.gap_max_m),
-                               (c.length_coefficient_min, c.length_coefficient_max)),
-        area_m2=c.rod_area_m2, pressure_pa=config.reference.pressure_pa, measure=c.fitness)
 
 
 @dataclass(frozen=True)
@@ -149,10 +147,10 @@ class StateResult:
     classes : ModeClasses
         Class and kinetic-energy fractions of every mode (:mod:`telewing.modal.classes`; the
         rods are massless, so the mass matrix is the reference's).
-    basis : ModalBasis
-        The modes at the flutter spline points, with the structural damping, for the
-        ``[flutter]`` settings the state was built with (the study rebuilds it for its own:
-        :func:`with_flutter_basis`).
+    basis : ModalBasis or None
+        The modes at the flutter spline points, with the structural damping; None until
+        :func:`with_flutter_basis` builds it for the flutter settings (it is not part of the
+        state's cache key).
     planform : WingPlanform
         The exposed planform of the aerodynamic panels.
     n_rods : int
@@ -168,7 +166,7 @@ class StateResult:
     frequencies_hz: np.ndarray
     mode_shapes_m: np.ndarray
     classes: ModeClasses
-    basis: ModalBasis
+    basis: ModalBasis | None
     planform: WingPlanform
     n_rods: int
     seconds: float
@@ -205,7 +203,7 @@ def equivalent_classes(model: WingModel, eq, modes: ModalSolution) -> ModeClasse
     return wing_mode_classes(model.mesh, eq.dofmap, eq.m, modes.phi)
 
 
-def _state_from_modes(model: WingModel, eq, modes: ModalSolution, config: Config,
+def _state_from_modes(model: WingModel, eq, modes: ModalSolution, settings: StateSettings,
                       seconds: float, classes: ModeClasses | None = None) -> StateResult:
     e = float(model.extension_m)
     t0 = time.perf_counter()
@@ -216,13 +214,13 @@ def _state_from_modes(model: WingModel, eq, modes: ModalSolution, config: Config
     return StateResult(extension_m=e, parameters=eq.parameters,
                        frequencies_hz=modes.frequencies_hz.copy(),
                        mode_shapes_m=shapes, classes=classes,
-                       basis=state_basis(model, shapes, modes.frequencies_hz, config.flutter),
-                       planform=exposed_planform(config.geometry, e), n_rods=eq.n_rods,
+                       basis=None, planform=exposed_planform(settings.planform, e),
+                       n_rods=eq.n_rods,
                        seconds=seconds, rod_statistics=eq.rod_statistics())
 
 
 def state_basis(model: WingModel, mode_shapes_m: np.ndarray, frequencies_hz: np.ndarray,
-                flutter: FlutterConfig) -> ModalBasis:
+                flutter: BasisSettings) -> ModalBasis:
     """The flutter basis of a morph state from its stored modes.
 
     The same basis as :func:`telewing.flutter.wing.wing_modal_basis` of the DOF modes: uz of
@@ -239,7 +237,9 @@ def state_basis(model: WingModel, mode_shapes_m: np.ndarray, frequencies_hz: np.
         Nodal translations of the mass-normalised modes (``StateResult.mode_shapes_m``).
     frequencies_hz : ndarray, shape (n_modes,)
         Natural frequencies [Hz].
-    flutter : FlutterConfig
+    flutter : BasisSettings
+        Spline points cap and structural damping (a :class:`~telewing.config.FlutterConfig`
+        has the same fields).
 
     Returns
     -------
@@ -254,7 +254,7 @@ def state_basis(model: WingModel, mode_shapes_m: np.ndarray, frequencies_hz: np.
 
 
 def with_flutter_basis(state: StateResult, wing: WingMesh,
-                       flutter: FlutterConfig) -> StateResult:
+                       flutter: BasisSettings) -> StateResult:
     """``state`` with its basis rebuilt from its modes for the flutter settings ``flutter``
     (:func:`state_basis`, no solve: a state read from the cache may hold the basis of other
     ``structural_damping_g`` or ``spline_max_points`` values)."""
@@ -264,24 +264,14 @@ def with_flutter_basis(state: StateResult, wing: WingMesh,
 
 
 def state_stage(wing: WingMesh, extension_m: float, parameters: RodParameters,
-                config: Config) -> StateResult:
-    """Equivalent model and modes at extension ``extension_m`` [m] with the identified rods.
-
-    Raises
-    ------
-    RuntimeError
-        If fewer modes than the flutter stage needs converged.
-    """
+                settings: StateSettings) -> StateResult:
+    """Equivalent model and modes at extension ``extension_m`` [m] with the identified rods
+    (no flutter basis yet: :func:`with_flutter_basis`)."""
     t0 = time.perf_counter()
     model = wing.at_extension(extension_m)
-    eq = build_equivalent_model(model, parameters, config.supports.support_settings(),
-                                area_m2=config.identification.rod_area_m2)
-    modes = equivalent_modes(eq, config.modes.n_modes)
-    if modes.frequencies_hz.size < config.flutter.n_modes:
-        raise RuntimeError(f"extension {1e3 * extension_m:g} mm: only "
-                           f"{modes.frequencies_hz.size} modes converged, the flutter stage "
-                           f"needs {config.flutter.n_modes}")
-    return _state_from_modes(model, eq, modes, config, time.perf_counter() - t0)
+    eq = build_equivalent_model(model, parameters, settings.supports, area_m2=settings.area_m2)
+    modes = equivalent_modes(eq, settings.n_modes)
+    return _state_from_modes(model, eq, modes, settings, time.perf_counter() - t0)
 
 
 @dataclass(frozen=True)
@@ -318,8 +308,9 @@ class IdentificationStageResult:
     notes: tuple[str, ...] = ()
 
 
-def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Config,
-                         callback=None, *, start: SwarmState | None = None,
+def identification_stage(wing: WingMesh, reference: ReferenceResult,
+                         settings: IdentificationStageSettings, callback=None, *,
+                         start: SwarmState | None = None,
                          on_state=None) -> IdentificationStageResult:
     """Identify (E, h, alpha) on the reference extension and correlate the equivalent model.
 
@@ -327,7 +318,7 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Con
     ----------
     wing : WingMesh
     reference : ReferenceResult
-    config : Config
+    settings : IdentificationStageSettings
     callback : callable, optional
         ``callback(iteration, best_fitness, best_parameters)`` after every swarm iteration.
     start : SwarmState, optional
@@ -338,38 +329,36 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult, config: Con
         after every iteration, before ``callback`` (the study stores it: docs/study.md).
     """
     model = wing.at_extension(reference.extension_m)
-    supports = config.supports.support_settings()
-    ref = contact_layout(model, supports)  # K and M are not needed here (2 GB at paper size)
+    st = settings.state
+    ref = contact_layout(model, st.supports)  # K and M are not needed here (2 GB at paper size)
     t0 = time.perf_counter()
-    ic = config.identification
-    if ic.method == "given":  # no swarm: the correlation below evaluates F at these
-        params = RodParameters(ic.given_youngs_modulus_pa, ic.given_gap_m,
-                               ic.given_length_coefficient)
+    if settings.method == "given":  # no swarm: the correlation below evaluates F at these
+        params = settings.given
         history, n_eval, swarm_s = None, 0, {}
     else:
-        ident = identify_wing(ref, reference.u_m, identification_settings(config), callback,
+        ident = identify_wing(ref, reference.u_m, settings.swarm, callback,
                               start=start, on_state=on_state)
         params, n_eval = ident.parameters, int(ident.swarm.n_evaluations)
         history = np.asarray(ident.swarm.history_best, float)
         swarm_s = {f"swarm_{k}": float(v) for k, v in dict(ident.timings_s).items()}
     t1 = time.perf_counter()
-    eq = build_equivalent_model(model, params, supports, area_m2=ic.rod_area_m2)
-    modes = equivalent_modes(eq, config.modes.n_modes)
+    eq = build_equivalent_model(model, params, st.supports, area_m2=st.area_m2)
+    modes = equivalent_modes(eq, st.n_modes)
     eq_classes = equivalent_classes(model, eq, modes)
     t2 = time.perf_counter()
-    n_corr, notes = _correlation_count(config.modes.n_correlation_modes, reference.classes,
-                                       eq_classes, config.modes.n_modes)
+    n_corr, notes = _correlation_count(settings.n_correlation_modes, reference.classes,
+                                       eq_classes, st.n_modes)
     corr = correlate(ref, reference.u_m, reference.modes, eq, n_corr,
-                     pressure_pa=config.reference.pressure_pa, eq_modes=modes,
+                     pressure_pa=settings.pressure_pa, eq_modes=modes,
                      ref_classes=reference.classes, eq_classes=eq_classes,
-                     measure=ic.fitness)
+                     measure=settings.fitness)
     t3 = time.perf_counter()
-    state = _state_from_modes(model, eq, modes, config, t2 - t1, eq_classes)
+    state = _state_from_modes(model, eq, modes, st, t2 - t1, eq_classes)
     seconds = {"identification_s": t1 - t0, "correlation_s": t3 - t1, **swarm_s}
     fitness = float(corr.fitness if history is None else ident.fitness)
     history = np.array([fitness]) if history is None else history
-    if ic.method != "given":  # given parameters are the user's, not the swarm's
-        notes = bound_notes(params, identification_settings(config).bounds) + tuple(notes)
+    if settings.method != "given":  # given parameters are the user's, not the swarm's
+        notes = bound_notes(params, settings.swarm.bounds) + tuple(notes)
     return IdentificationStageResult(params, fitness, history, n_eval, corr, state, seconds,
                                      notes)
 

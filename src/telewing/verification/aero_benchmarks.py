@@ -32,9 +32,9 @@ from ..aero.piston import PistonTheory, PistonTheoryValidityWarning
 from ..flutter import (
     ModalBasis,
     find_flutter_points,
+    flutter_method,
     flutter_system,
     refine_flutter_points,
-    solve_p_method,
 )
 
 YOUNGS_PA, POISSON, DENSITY_KGM3, THICKNESS_M = 71e9, 0.33, 2800.0, 0.002
@@ -128,7 +128,7 @@ def panel_flutter_lambda(mesh: tuple[int, int, int, int, int], width_m: float,
     with warnings.catch_warnings():
         # The benchmark is a linear first-order law: its Mach range is immaterial.
         warnings.simplefilter("ignore", PistonTheoryValidityWarning)
-        result = solve_p_method(system, speeds)
+        result = flutter_method("p").solve(system, speeds)
     points = refine_flutter_points(find_flutter_points(result), result, system)
     if not points.has_flutter:
         return float("nan")

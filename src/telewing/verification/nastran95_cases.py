@@ -45,8 +45,8 @@ from ..flutter import (
     AeroelasticSystem,
     ModalBasis,
     find_flutter_points,
+    flutter_method,
     refine_flutter_points,
-    solve_p_method,
 )
 from ..io.nastran.model import FlutterDeck, StructuralModel
 
@@ -266,7 +266,7 @@ def telewing_flutter(case: PlateCase, basis: ModalBasis | None = None,
     with warnings.catch_warnings():
         # Mach ~3 is below piston theory's stated range; the comparison is of the same model.
         warnings.simplefilter("ignore", PistonTheoryValidityWarning)
-        result = solve_p_method(system, speeds)
+        result = flutter_method("p").solve(system, speeds)
         points = refine_flutter_points(find_flutter_points(result), result, system)
     if not points.has_flutter:
         return TelewingFlutter(basis.frequencies_hz, float("nan"), float("nan"), float("nan"))

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ... import __version__
+from ...fem.kinds import ELEMENT_KINDS
 from ...flutter.wing import spline_nodes, wing_planform
 from ..files import write_atomic
 from .flutter_cards import (
@@ -45,8 +46,9 @@ PYNASTRAN_INSTALL = ('pip install --no-deps pyNastran==1.4.1 "cpylog>=1.4" "doco
 
 #: Deck dialects: MSC / NX Nastran SOL 145, or NASTRAN-95 APP AERO SOL 10 (docs/nastran.md).
 DIALECTS = ("msc", "nastran95")
-#: Element kinds the NASTRAN-95 dialect writes (NASTRAN-95 has no CHEXA / CPENTA / PSOLID).
-NASTRAN95_KINDS = ("quad4_shell", "tri3_shell", "rod2")
+#: Element kinds the NASTRAN-95 dialect writes (NASTRAN-95 has no CHEXA / CPENTA / PSOLID):
+#: those with :attr:`telewing.fem.kinds.ElementKind.nastran95`.
+NASTRAN95_KINDS = tuple(name for name, k in ELEMENT_KINDS.items() if k.nastran95)
 
 _PYNASTRAN_MODULES = ("pyNastran.bdf.bdf", "pyNastran.bdf.case_control_deck",
                       "pyNastran.bdf.field_writer_16")

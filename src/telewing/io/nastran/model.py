@@ -12,12 +12,13 @@ from ...aero.atmosphere import standard_atmosphere
 from ...aero.panels import AeroPanels
 from ...fem.constraints import LinearConstraints, Prescribed
 from ...fem.dofs import DofMap
+from ...fem.kinds import ELEMENT_KINDS
 from ...fem.materials import IsotropicMaterial
 from ...fem.mesh import Mesh
 
-#: Nastran element card of each telewing element kind.
-NASTRAN_ELEMENTS = {"quad4_shell": "CQUAD4", "tri3_shell": "CTRIA3", "hex8": "CHEXA",
-                    "wedge6": "CPENTA", "rod2": "CROD"}
+#: Nastran element card of each telewing element kind (:attr:`ElementKind.nastran_card
+#: <telewing.fem.kinds.ElementKind.nastran_card>`).
+NASTRAN_ELEMENTS = {name: k.nastran_card for name, k in ELEMENT_KINDS.items()}
 #: Node set of the spline points (the same as telewing.study.flutter_stage.SPLINE_NODE_SET and
 #: telewing.flutter.wing.wing_modal_basis: the upper skin outside the fuselage).
 SPLINE_NODE_SET = "outside_fuselage_upper_skin"
@@ -71,7 +72,7 @@ class StructuralModel:
     Attributes
     ----------
     mesh : Mesh
-        Nodes [m] and element blocks (any kind of :data:`telewing.fem.mesh.ELEMENT_KINDS`).
+        Nodes [m] and element blocks (any kind of :data:`telewing.fem.kinds.ELEMENT_KINDS`).
     dofmap : DofMap
         telewing's DOF map of the structure (the rods connect nodes that have translations).
     prescribed : tuple of Prescribed

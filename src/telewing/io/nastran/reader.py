@@ -9,8 +9,9 @@ import numpy as np
 
 from ...fem.constraints import LinearConstraints, Prescribed
 from ...fem.dofs import DofMap
+from ...fem.kinds import element_kind
 from ...fem.materials import IsotropicMaterial
-from ...fem.mesh import SHELL_KINDS, ElementBlock, Mesh
+from ...fem.mesh import ElementBlock, Mesh
 from .deck import _bdf_class
 from .model import MPC_SID, NASTRAN_ELEMENTS, SPC_SID
 from .units import MM2_PER_M2, MM_PER_M, MPA_PER_PA, TMM3_PER_KGM3
@@ -95,7 +96,7 @@ def read_deck_structure(path, spc_sid: int = SPC_SID, mpc_sid: int = MPC_SID) ->
         kind = kinds[card]
         mat = materials[prop.mid1 if prop.type == "PSHELL" else prop.mid]
         section = {}
-        if kind in SHELL_KINDS:
+        if element_kind(kind).is_shell:
             section["thickness_m"] = prop.t / MM_PER_M
         elif kind == "rod2":
             section["area_m2"] = prop.A / MM2_PER_M2

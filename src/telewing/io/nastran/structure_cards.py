@@ -8,8 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...fem.kinds import element_kind
 from ...fem.materials import IsotropicMaterial
-from ...fem.mesh import SHELL_KINDS, ElementBlock
+from ...fem.mesh import ElementBlock
 from .model import MPC_SID, NASTRAN_ELEMENTS, SPC_SID, StructuralModel
 from .units import MM2_PER_M2, MM_PER_M, MPA_PER_PA, TMM3_PER_KGM3
 
@@ -43,7 +44,7 @@ def _block_cards(bdf, ids: _Ids, block: ElementBlock, first_eid: int) -> int:
     mid = ids.material(bdf, block.material)
     conn = block.connectivity + 1
     card = NASTRAN_ELEMENTS[block.kind]
-    if block.kind in SHELL_KINDS:
+    if element_kind(block.kind).is_shell:
         t_mm = block.thickness_m * MM_PER_M
         for t in np.unique(t_mm):
             ids.prop(("PSHELL", mid, float(t)), lambda pid, t=t: bdf.add_pshell(

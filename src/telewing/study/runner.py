@@ -35,7 +35,7 @@ single tasks). Computation does not print: progress is reported through ``progre
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -324,7 +324,197 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         f"e = {1e3 * config.geometry.extension_min_m:g} mm")
     reference = stage("reference", lambda: reference_stage(wing, ReferenceSettings.of(config)))
 
-    n_it = config.identification.n_iterations
+    say(f"identification: swarm of {config.identification.n_particles} x "
+        f"{config.identification.n_iterations}")
+    ident = stage("identification", lambda: _resumable_identification(
+        wing, reference, IdentificationStageSettings.of(config), store, keys["identification"],
+        say))
+    store.drop_checkpoint("identification", keys["identification"])  # its result is stored
+    ident = replace(ident, reference_state=flutter_state(ident.reference_state, wing, config))
+
+    t_sweep = time.perf_counter()
+    tasks, wanted = _sweep_tasks(config, keys["identification"], wing, ident)
+    for i, e in enumerate(config.study.extensions_m):  # the identification's state is stored
+        task = tasks[("state", (i,))]
+        if abs(e - ident.reference_state.extension_m) < 1e-12 and not store.has("state", task.key):
+            store.save("state", task.key, ident.reference_state)
+    n_points = sum(1 for stage, _ in tasks if stage == "point")
+    done: dict = {}
+
+    def finished(task: _Task, value, hit: bool):
+        reused[task.label] = hit
+        if task.stage == "state":
+            value = flutter_state(value, wing, config)
+            say(f"state e = {1e3 * value.extension_m:g} mm: {'reused' if hit else 'done'}, f1..3 = "
+                f"{', '.join(f'{f:.3f}' for f in value.frequencies_hz[:3])} Hz "
+                f"({value.seconds:.1f} s)")
+        elif task.stage == "point" and not hit:
+            v = value.points.flutter_speed_mps
+            text = (f"no flutter below {value.points.max_speed_mps:.0f} m/s" if v is None
+                    else f"flutter {v:.1f} m/s, {value.points.flutter_frequency_hz:.2f} Hz")
+            n_done = 1 + sum(1 for (stage, _) in done if stage == "point")
+            say(f"point {n_done}/{n_points}: e = {1e3 * value.extension_m:g} mm, "
+                f"{value.altitude_m / 1e3:g} km, {value.aoa_rad * 57.29577951308232:g} "
+                f"deg: {text}")
+        return value
+
+    with study_executor(workers, scheduler) as executor:
+        run_tasks(tasks, wanted, store, executor, finished, done)
+    wall["sweep"] = time.perf_counter() - t_sweep
+    checks = _state_checks(config, store, keys["identification"], wing, ident, reused, wall, say)
+    states = [done[("state", (i,))] for i in range(len(config.study.extensions_m))]
+    points = [ref for ref in wanted if ref[0] == "point"]
+    return StudyResult(
+        config=config, run_dir=run_dir, wing=wing, reference=reference, identification=ident,
+        states=tuple(states), points=tuple(done[ref] for ref in points), reused=reused,
+        point_keys=tuple(tasks[ref].key for ref in points), wall_s=wall, state_checks=checks)
+
+
+# ------------------------------------------------------------------------------ the sweep
+
+
+@dataclass(frozen=True)
+class _Task:
+    """One cached task of the sweep.
+
+    Attributes
+    ----------
+    stage : {"state", "aero", "point"}
+    index : tuple of int
+        ``(i,)`` for extension i, ``(i, j)`` for its flight condition j.
+    key : str
+        Cache key (:func:`state_key`, :func:`aero_key`, :func:`point_key`).
+    label : str
+        Its entry in :attr:`StudyResult.reused`.
+    needs : tuple of (stage, index)
+        The tasks whose results it reads.
+    worker : callable
+        ``worker(payload: bytes) -> bytes``, run in a worker process.
+    payload : callable
+        ``payload(done) -> bytes`` from the finished results ``done`` of ``needs``.
+    """
+
+    stage: str
+    index: tuple
+    key: str
+    label: str
+    needs: tuple
+    worker: Callable[[bytes], bytes]
+    payload: Callable[[dict], bytes]
+
+
+def _sweep_tasks(config: Config, identification_key: str, wing: WingMesh,
+                 ident: IdentificationStageResult):
+    """The sweep as declared tasks: every state (its modes), every state's aerodynamic
+    set-up, every (state, flight condition) point. Returns ``(tasks, wanted)``: the tasks by
+    ``(stage, index)`` and the ones the study's result holds (states, then points, in order)."""
+    extensions, conditions = config.study.extensions_m, config.study.conditions()
+    state_settings = StateSettings.of(config)
+    aero_settings = AeroSettings.of(config.flutter)
+    point_settings = PointSettings.of(config.flutter)
+    wing_payload: list[bytes] = []
+
+    def state_payload(e):
+        def build(done):
+            if not wing_payload:
+                wing_payload.append(dumps(wing))
+            return dumps((wing_payload[0], e, ident.parameters, state_settings))
+        return build
+
+    def aero_payload(i):
+        def build(done):
+            s = done[("state", (i,))]
+            return dumps((s.basis, s.planform, aero_settings))
+        return build
+
+    def point_payload(i, h, a):
+        def build(done):
+            s = done[("state", (i,))]
+            return dumps((s.basis, s.planform, h, a, point_settings, s.extension_m,
+                          done[("aero", (i,))]))
+        return build
+
+    tasks: dict[tuple, _Task] = {}
+    wanted = []
+    for i, e in enumerate(extensions):
+        s_key = state_key(config, identification_key, e)
+        a_key = aero_key(config, s_key)
+        tasks[("state", (i,))] = _Task("state", (i,), s_key, f"state {1e3 * e:g}", (),
+                                       _state_task, state_payload(e))
+        tasks[("aero", (i,))] = _Task("aero", (i,), a_key, f"aero {1e3 * e:g}",
+                                      (("state", (i,)),), _aero_task, aero_payload(i))
+        wanted.append(("state", (i,)))
+    for i in range(len(extensions)):
+        s_key = tasks[("state", (i,))].key
+        for j, (h, a) in enumerate(conditions):
+            p_key = point_key(config, s_key, h, a)
+            tasks[("point", (i, j))] = _Task(
+                "point", (i, j), p_key, f"point {p_key}", (("state", (i,)), ("aero", (i,))),
+                _point_task, point_payload(i, h, a))
+            wanted.append(("point", (i, j)))
+    return tasks, wanted
+
+
+def run_tasks(tasks: Mapping, wanted, store: StageStore, executor: Executor,
+              finished: Callable, done: dict) -> dict:
+    """Run the ``wanted`` tasks of ``tasks`` (``(stage, index) -> _Task``), demand-driven.
+
+    Each wanted task is read from the cache or, if missing, run once the tasks it needs are
+    finished; a task that is needed only as an input (an aerodynamic set-up) is resolved only
+    when a task that reads it must run. Tasks whose inputs are finished are submitted to
+    ``executor`` together; every result is stored (atomically) as soon as it arrives, so an
+    interrupted sweep resumes where it stopped. ``finished(task, value, reused)`` post-processes
+    each result (progress, the state's flutter basis) and returns what ``done`` keeps.
+    Returns ``done``: ``(stage, index) -> value``.
+    """
+    todo: list = []
+
+    def demand(ref) -> None:
+        if ref in done or ref in todo:
+            return
+        task = tasks[ref]
+        cached = store.load(task.stage, task.key)
+        if cached is not None:
+            done[ref] = finished(task, cached, True)
+            return
+        todo.append(ref)
+        for need in task.needs:
+            demand(need)
+
+    for ref in wanted:
+        demand(ref)
+    pending: dict[Future, tuple] = {}
+    while todo or pending:
+        ready = [ref for ref in todo if all(n in done for n in tasks[ref].needs)]
+        for ref in ready:
+            todo.remove(ref)
+            pending[executor.submit(tasks[ref].worker, tasks[ref].payload(done))] = ref
+        if not pending:
+            raise RuntimeError(f"study: tasks wait for inputs that never come: {todo}")
+        finished_now, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+        for future in finished_now:
+            ref = pending.pop(future)
+            task = tasks[ref]
+            value = loads(future.result())
+            store.save(task.stage, task.key, value)
+            done[ref] = finished(task, value, False)
+    return done
+
+
+def _resumable_identification(wing: WingMesh, reference: ReferenceResult,
+                              settings: IdentificationStageSettings, store: StageStore, key: str,
+                              say: Progress) -> IdentificationStageResult:
+    """The identification stage with the swarm checkpointed after every iteration under the
+    stage's key: an interrupted swarm continues from its last completed iteration (the result
+    equals the uninterrupted run's; docs/study.md)."""
+    start = store.load_checkpoint("identification", key)
+    swarm = settings.swarm
+    n_it = swarm.pso.n_iterations if swarm is not None else 0
+    if (swarm is not None and isinstance(start, SwarmState)
+            and start.fits(swarm.pso, *swarm.bounds.search_box())):
+        say(f"identification: resuming the swarm at iteration {start.iteration}/{n_it}")
+    else:
+        start = None
 
     def swarm_progress(iteration, best, params):
         if iteration == 1 or iteration % max(1, n_it // 10) == 0 or iteration == n_it:
@@ -332,122 +522,9 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
                 f"(E {params.youngs_modulus_pa / 1e6:.6g} MPa, h {1e3 * params.gap_m:.4g} mm, "
                 f"alpha {params.length_coefficient:.4g})")
 
-    say(f"identification: swarm of {config.identification.n_particles} x {n_it}")
-
-    def identify_from_checkpoint():
-        # the swarm is checkpointed after every iteration under the stage's key; an interrupted
-        # swarm continues from its last completed iteration (docs/study.md)
-        key = keys["identification"]
-        start = store.load_checkpoint("identification", key)
-        settings = IdentificationStageSettings.of(config)
-        swarm = settings.swarm
-        if (swarm is not None and isinstance(start, SwarmState)
-                and start.fits(swarm.pso, *swarm.bounds.search_box())):
-            say(f"identification: resuming the swarm at iteration {start.iteration}/{n_it}")
-        else:
-            start = None
-        return identification_stage(
-            wing, reference, settings, swarm_progress, start=start,
-            on_state=lambda state: store.save_checkpoint("identification", key, state))
-
-    ident = stage("identification", identify_from_checkpoint)
-    store.drop_checkpoint("identification", keys["identification"])  # its result is stored
-    ident = replace(ident, reference_state=flutter_state(ident.reference_state, wing, config))
-
-    extensions = config.study.extensions_m
-    conditions = config.study.conditions()
-    s_keys = [state_key(config, keys["identification"], e) for e in extensions]
-    states: dict[int, StateResult] = {}
-    points: dict[tuple[int, int], FlutterPointResult] = {}
-    a_keys = [aero_key(config, k) for k in s_keys]
-    p_keys = {(i, j): point_key(config, s_keys[i], h, a)
-              for i in range(len(extensions)) for j, (h, a) in enumerate(conditions)}
-    n_points = len(p_keys)
-    t_sweep = time.perf_counter()
-    wing_payload = None
-    with study_executor(workers, scheduler) as executor:
-        pending: dict[Future, tuple] = {}
-
-        aeros: dict[int, object] = {}
-
-        def submit_points(i: int) -> None:
-            s = states[i]
-            todo = []
-            for j in range(len(conditions)):
-                cached = store.load("point", p_keys[(i, j)])
-                if cached is not None:
-                    points[(i, j)] = cached
-                    reused[f"point {p_keys[(i, j)]}"] = True
-                else:
-                    todo.append(j)
-            if not todo:
-                return
-            if i not in aeros:
-                aeros[i] = store.load("aero", a_keys[i])
-                reused[f"aero {1e3 * extensions[i]:g}"] = aeros[i] is not None
-            if aeros[i] is None:  # the spline first, then the points
-                payload = dumps((s.basis, s.planform, AeroSettings.of(config.flutter)))
-                pending[executor.submit(_aero_task, payload)] = ("aero", i, None)
-                return
-            for j in todo:
-                h, a = conditions[j]
-                payload = dumps((s.basis, s.planform, h, a, PointSettings.of(config.flutter),
-                                 s.extension_m, aeros[i]))
-                pending[executor.submit(_point_task, payload)] = ("point", i, j)
-
-        def finish_state(i: int, s: StateResult, hit: bool) -> None:
-            s = states[i] = flutter_state(s, wing, config)
-            reused[f"state {1e3 * extensions[i]:g}"] = hit
-            say(f"state e = {1e3 * extensions[i]:g} mm: {'reused' if hit else 'done'}, "
-                f"f1..3 = {', '.join(f'{f:.3f}' for f in s.frequencies_hz[:3])} Hz "
-                f"({s.seconds:.1f} s)")
-            submit_points(i)
-
-        for i, e in enumerate(extensions):
-            cached = store.load("state", s_keys[i])
-            if cached is None and abs(e - ident.reference_state.extension_m) < 1e-12:
-                cached = ident.reference_state
-                store.save("state", s_keys[i], cached)
-            if cached is not None:
-                finish_state(i, cached, True)
-                continue
-            if wing_payload is None:
-                wing_payload = dumps(wing)
-            payload = dumps((wing_payload, e, ident.parameters, StateSettings.of(config)))
-            pending[executor.submit(_state_task, payload)] = ("state", i, None)
-
-        while pending:
-            done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            for future in done:
-                kind, i, j = pending.pop(future)
-                value = loads(future.result())
-                if kind == "state":
-                    store.save("state", s_keys[i], value)
-                    finish_state(i, value, False)
-                elif kind == "aero":
-                    store.save("aero", a_keys[i], value)
-                    aeros[i] = value
-                    reused[f"aero {1e3 * extensions[i]:g}"] = False
-                    submit_points(i)
-                else:
-                    store.save("point", p_keys[(i, j)], value)
-                    points[(i, j)] = value
-                    reused[f"point {p_keys[(i, j)]}"] = False
-                    v = value.points.flutter_speed_mps
-                    text = ("no flutter below "
-                            f"{value.points.max_speed_mps:.0f} m/s" if v is None
-                            else f"flutter {v:.1f} m/s, {value.points.flutter_frequency_hz:.2f} Hz")
-                    say(f"point {len(points)}/{n_points}: e = {1e3 * extensions[i]:g} mm, "
-                        f"{value.altitude_m / 1e3:g} km, {value.aoa_rad * 57.29577951308232:g} "
-                        f"deg: {text}")
-    wall["sweep"] = time.perf_counter() - t_sweep
-    checks = _state_checks(config, store, keys["identification"], wing, ident, reused, wall, say)
-    order = sorted(points)
-    return StudyResult(
-        config=config, run_dir=run_dir, wing=wing, reference=reference, identification=ident,
-        states=tuple(states[i] for i in range(len(extensions))),
-        points=tuple(points[k] for k in order), reused=reused,
-        point_keys=tuple(p_keys[k] for k in order), wall_s=wall, state_checks=checks)
+    return identification_stage(
+        wing, reference, settings, swarm_progress, start=start,
+        on_state=lambda state: store.save_checkpoint("identification", key, state))
 
 
 def _state_checks(config, store, identification_key, wing, ident, reused, wall, say) -> tuple:

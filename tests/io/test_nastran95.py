@@ -213,9 +213,26 @@ def test_label_continuations():
     assert lines[3].endswith("+C000002") and lines[4].startswith("+C000002       7")
     # an empty continuation inside a card is kept (it holds the field positions) ...
     assert lines[5].endswith("*C000003") and lines[6] == "*C000003" + " " * 64 + "*C000004"
-    assert lines[7].startswith("*C000004") and lines[7].endswith("4")
-    # ... one that ends a card is dropped
-    assert lines[-1].startswith("*C000005") and lines[-2].endswith("*C000005")
+    assert lines[7].startswith("*C000004") and lines[7][:72].rstrip().endswith("4")
+    # ... and a large-field card keeps an even number of lines (an empty second half added:
+    # NASTRAN-95 rejects an MPC with an odd number of terms otherwise) ...
+    assert lines[7].endswith("*C000005") and lines[8] == "*C000005"
+    # ... while an empty continuation that ends a card is dropped
+    assert lines[-1].startswith("*C000006") and lines[-2].endswith("*C000006")
+    assert len(lines) == 11
+
+
+def test_large_field_cards_get_an_even_number_of_lines():
+    """Each pair of large-field lines is one card image; an MPC of three terms (three lines)
+    gets an empty fourth, one of four terms (four lines) is left alone."""
+    three = ("MPC*                 200             132               1           1.5-4\n"
+             "*                    133               1        -.000125\n"
+             "*                                    328               1           2.5-5\n")
+    four = three + "*                    105               1           3.6-6\n"
+    lines3 = label_continuations(three).splitlines()
+    lines4 = label_continuations(four).splitlines()
+    assert len(lines3) == 4 and lines3[-1].startswith("*C") and not lines3[-1][8:].strip()
+    assert len(lines4) == 4 and lines4[-1].endswith("3.6-6")
 
 
 # --------------------------------------------------------------------- the "nastran95" dialect

@@ -20,10 +20,19 @@ Mach 6 to 7.
   matched point is where the V-g crossing speed equals M a
   (:func:`telewing.io.nastran.nastran95.matched_point`). telewing: p-method at the case's
   altitude, the Mach number following the speed, crossing refined by bisection.
+
+Check 3 (:data:`CHECK3`, :func:`compare_wing_with_nastran95`; docs/nastran.md, "Check 3"): the
+rod-equivalent telescopic wing at one extension, given to NASTRAN-95 as telewing's assembled
+stiffness and mass (:mod:`telewing.io.nastran.matrices`) with the supports as SPC1 / MPC cards,
+its flutter on CAERO5 strips on telewing's panels; or (:data:`CHECK3_MODAL`, the CI test) the
+exact modal reduction of telewing's flutter basis onto the spline points
+(:func:`modal_structure`).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +43,9 @@ from ..aero.atmosphere import standard_atmosphere
 from ..aero.panels import AeroPanels, build_panels
 from ..aero.piston import PistonTheory, PistonTheoryValidityWarning
 from ..aero.strips import strip_piston_aerodynamics
+from ..config import Config
+from ..equivalence.rods import RodParameters
+from ..equivalence.wing import build_equivalent_model, equivalent_modes
 from ..fem.assembly import assemble
 from ..fem.constraints import build_reduction, fix
 from ..fem.dofs import build_dof_map
@@ -48,7 +60,12 @@ from ..flutter import (
     flutter_method,
     refine_flutter_points,
 )
-from ..io.nastran.model import FlutterDeck, StructuralModel
+from ..flutter.wing import spline_nodes as wing_spline_nodes
+from ..flutter.wing import wing_modal_basis, wing_planform
+from ..io.nastran.matrices import MATRIX_TAPE_UNIT, spanwise_grid_ids, write_matrix_tape
+from ..io.nastran.model import FlutterDeck, StructuralModel, equivalent_structure
+from ..study.flutter_stage import flutter_point
+from ..study.stages import mesh_stage
 
 
 @dataclass(frozen=True)
@@ -254,20 +271,43 @@ def telewing_flutter(case: PlateCase, basis: ModalBasis | None = None,
         from ..aero.gaf import piston_aerodynamics
 
         aero = piston_aerodynamics(panels, basis.points_m, basis.w_modes_m, 0.0, case.theory)
-    state = standard_atmosphere(case.altitude_m)
-    system = AeroelasticSystem(basis.omega_rads, basis.damping_g, aero,
-                               float(state.density_kgm3), float(state.speed_of_sound_mps),
-                               reference_length_m=0.5 * case.length_m,
-                               altitude_m=case.altitude_m)
-    a = float(state.speed_of_sound_mps)
+    a = float(standard_atmosphere(case.altitude_m).speed_of_sound_mps)
     low = 1.1 * a if case.van_dyke else 100.0  # Van Dyke's coefficients need M > 1
     speeds = np.arange(low, 1.5 * max(case.machs) * a, 10.0) if speeds_mps is None \
         else speeds_mps
+    return p_method_flutter(basis, aero, case.altitude_m, 0.5 * case.length_m, speeds)
+
+
+def p_method_flutter(basis: ModalBasis, aero, altitude_m: float, reference_length_m: float,
+                     speeds_mps, hump_peak_g: float = 0.01) -> TelewingFlutter:
+    """telewing's p-method flutter point of ``aero`` at ``altitude_m``, the Mach number
+    following the speed, the crossing refined (bisection or Brent in its bracket).
+
+    Parameters
+    ----------
+    basis : ModalBasis
+        Frequencies and damping of (at least) the modes of ``aero``.
+    aero : PistonAerodynamics
+    altitude_m : float
+        Geometric altitude [m] (USSA76).
+    reference_length_m : float
+        Reference semichord b [m].
+    speeds_mps : array_like, shape (n_speeds,)
+        Sweep [m/s].
+    hump_peak_g : float
+        Peak g above which a hump is the flutter point (:func:`find_flutter_points`).
+    """
+    state = standard_atmosphere(altitude_m)
+    first = basis.first(aero.n_modes)
+    system = AeroelasticSystem(first.omega_rads, first.damping_g, aero,
+                               float(state.density_kgm3), float(state.speed_of_sound_mps),
+                               reference_length_m=reference_length_m, altitude_m=altitude_m)
     with warnings.catch_warnings():
         # Mach ~3 is below piston theory's stated range; the comparison is of the same model.
         warnings.simplefilter("ignore", PistonTheoryValidityWarning)
-        result = flutter_method("p").solve(system, speeds)
-        points = refine_flutter_points(find_flutter_points(result), result, system)
+        result = flutter_method("p").solve(system, np.asarray(speeds_mps, dtype=float))
+        points = refine_flutter_points(find_flutter_points(result, hump_peak_g=hump_peak_g),
+                                       result, system)
     if not points.has_flutter:
         return TelewingFlutter(basis.frequencies_hz, float("nan"), float("nan"), float("nan"))
     return TelewingFlutter(basis.frequencies_hz, float(points.flutter_speed_mps),
@@ -360,3 +400,422 @@ def compare_with_nastran95(case: PlateCase, folder: Path, speeds_mps=None,
     sound = float(standard_atmosphere(case.altitude_m).speed_of_sound_mps)
     return Comparison(ours, modes.frequency_hz, crossings, n95.matched_point(crossings, sound),
                       run.wall_time_s)
+
+
+# --------------------------------------------------------------------------- check 3: the wing
+
+#: The default study's rods on the coarse wing (docs/study.md, "The default run with the
+#: relative_error fitness"): E = 263,194 MPa, h = 1 mm (the upper bound), alpha = 7.816.
+STUDY_RODS = (263_194.0e6, 1.0e-3, 7.816)
+
+
+@dataclass(frozen=True)
+class WingCase:
+    """Check 3: the rod-equivalent telescopic wing at one extension, flutter at one condition.
+
+    The structure is telewing's own: the equivalent model of
+    :func:`telewing.equivalence.wing.build_equivalent_model` (the ``config``'s mesh preset and
+    supports, the rods of ``rods``), whose assembled stiffness and mass NASTRAN-95 reads as its
+    KGG / MGG (:mod:`telewing.io.nastran.matrices`) with the supports as SPC1 / MPC cards.
+    The aerodynamics are the ``[flutter]`` settings of ``config`` (panels, piston theory,
+    spline points, modes), NASTRAN-95's CAERO5 strips on the same panels.
+
+    Attributes
+    ----------
+    config : Config
+        Mesh preset, supports, rod area, ``[modes]`` and ``[flutter]`` settings (default: the
+        built-in case: coarse mesh, 10 flutter modes, 40 x 15 cosine panels, both faces,
+        third-order piston theory, 300 to 6000 m/s in 58).
+    extension_m : float
+        Morph state [m].
+    rods : (float, float, float)
+        Rod modulus E [Pa], gap h [m], length coefficient alpha [-].
+    altitude_m, aoa_rad : float
+        Flight condition [m, rad].
+    n_compared : int
+        Natural frequencies compared (the first ``n_compared``).
+    mach_spread : float
+        NASTRAN-95's K-method Mach numbers: telewing's flutter Mach on the strips times
+        ``1 - mach_spread``, 1 and ``1 + mach_spread`` (they must bracket NASTRAN-95's matched
+        point).
+    k_span : (float, float)
+        Its reduced frequencies: from ``k_span[0]`` to ``k_span[1]`` times telewing's flutter
+        reduced frequency on the strips, ``n_reduced_frequencies`` values.
+    n_reduced_frequencies : int
+    structure : {"matrices", "modal"}
+        What NASTRAN-95 is given: telewing's assembled K and M of the whole wing
+        (``"matrices"``: its constraint elimination, eigensolver and flutter solution on
+        exactly telewing's model), or the exact modal reduction of telewing's flutter basis
+        onto the spline points (``"modal"``, :func:`modal_structure`: the same flutter
+        equation in a fraction of the time; its modes check only the reduction and
+        NASTRAN-95's dense eigensolver).
+    complement_factor : float
+        ``"modal"``: the modes outside the flutter basis sit at this many times its highest
+        frequency.
+    open_core_words : int
+        NASTRAN-95's open core [words] (the dense matrices of the modal reduction onto the
+        coarse wing's 928 spline points need more than the default 2 million).
+    n_eigen : int
+        ``"matrices"``: modes asked of NASTRAN-95's FEER, which extracts twice as many; enough
+        of them must pass its accuracy test to cover the flutter basis (docs/nastran.md,
+        "Check 3": 6 were too few on the coarse wing).
+    """
+
+    config: Config = field(default_factory=Config)
+    extension_m: float = 1.0
+    rods: tuple[float, float, float] = STUDY_RODS
+    altitude_m: float = 20000.0
+    aoa_rad: float = 0.0
+    n_compared: int = 6
+    mach_spread: float = 0.06
+    k_span: tuple[float, float] = (1.5, 0.7)
+    n_reduced_frequencies: int = 33
+    structure: str = "matrices"
+    complement_factor: float = 20.0
+    open_core_words: int = 12_000_000
+    n_eigen: int = 20
+
+    def __post_init__(self) -> None:
+        if self.structure not in ("matrices", "modal"):
+            raise ValueError(f"structure must be 'matrices' or 'modal'; got {self.structure!r}")
+
+    @property
+    def n_modes(self) -> int:
+        """Modes of the flutter equation (``[flutter] n_modes``)."""
+        return self.config.flutter.n_modes
+
+
+#: Check 3: the coarse wing at e = 1000 mm (fully retracted) with the default study's rods,
+#: 20 km, 0 deg, the default [flutter] settings; NASTRAN-95 on telewing's assembled matrices
+#: (about 16 minutes: benchmarks/nastran95_wing.py).
+CHECK3 = WingCase()
+#: Spline points of the CI variant of check 3: NASTRAN-95's spline (module GI) costs the cube
+#: of their number (the coarse wing has 928 exposed upper-skin nodes at e = 1000 mm).
+CI_SPLINE_POINTS = 300
+#: Check 3 on the exact modal reduction at the spline points, thinned to about
+#: :data:`CI_SPLINE_POINTS` in both codes (``[flutter] spline_max_points``): the CI test,
+#: about 20 s.
+CHECK3_MODAL = WingCase(
+    config=dataclasses.replace(Config(), flutter=dataclasses.replace(
+        Config().flutter, spline_max_points=CI_SPLINE_POINTS)),
+    structure="modal")
+
+
+def wing_equivalent(case: WingCase):
+    """The rod-equivalent model of the case (gmsh mesh of the preset; K and M assembled).
+
+    Returns
+    -------
+    telewing.equivalence.wing.EquivalentModel
+    """
+    config = case.config
+    model = mesh_stage(config.wing_settings()).at_extension(case.extension_m)
+    return build_equivalent_model(model, RodParameters(*case.rods),
+                                  config.supports.support_settings(),
+                                  area_m2=config.identification.rod_area_m2)
+
+
+def wing_structure(eq) -> StructuralModel:
+    """The equivalent model as the matrix deck writes it: GRIDs numbered along the span
+    (:func:`~telewing.io.nastran.matrices.spanwise_grid_ids`), the supports, no rods (their
+    stiffness is in ``eq.k``)."""
+    model = dataclasses.replace(equivalent_structure(eq), rods=())
+    return dataclasses.replace(model, grid_ids=spanwise_grid_ids(model))
+
+
+@dataclass(frozen=True)
+class WingTelewing:
+    """telewing's side of check 3.
+
+    Attributes
+    ----------
+    frequencies_hz : ndarray, shape (n_modes,)
+        Natural frequencies of the equivalent model (``[modes] n_modes``) [Hz].
+    basis : ModalBasis
+        The flutter basis (``[flutter] n_modes`` modes at the spline points).
+    spline_nodes : int ndarray, shape (n_points,)
+        Its nodes (:func:`telewing.flutter.wing.spline_nodes`).
+    panels : TelewingFlutter
+        The flutter stage's point (:func:`telewing.study.flutter_stage.flutter_point`: PK,
+        displacement and slope at the panel centroids).
+    strips : TelewingFlutter
+        The same panels as rigid chordwise strips (NASTRAN-95's CAERO5 idealisation,
+        :func:`telewing.aero.strips.strip_piston_aerodynamics`), p-method on the same speeds.
+    coupled_modes : tuple of int
+        The flutter stage's coupled modes (1-based, largest participation first).
+    seconds : float
+        Wall time of telewing's side [s]: modes and both flutter points (and the model when
+        :func:`wing_telewing` builds it).
+    """
+
+    frequencies_hz: np.ndarray
+    basis: ModalBasis
+    spline_nodes: np.ndarray
+    panels: TelewingFlutter
+    strips: TelewingFlutter
+    coupled_modes: tuple[int, ...]
+    seconds: float
+
+
+def wing_telewing(case: WingCase, eq=None) -> WingTelewing:
+    """telewing's modes and flutter points of the case.
+
+    Parameters
+    ----------
+    case : WingCase
+    eq : EquivalentModel, optional
+        :func:`wing_equivalent` of the case (built if not given).
+    """
+    t0 = time.perf_counter()
+    eq = wing_equivalent(case) if eq is None else eq
+    config, fc = case.config, case.config.flutter
+    modes = equivalent_modes(eq, config.modes.n_modes)
+    nodes = wing_spline_nodes(eq.model, fc.spline_max_points)
+    basis = wing_modal_basis(eq.model, eq.dofmap, modes, fc.n_modes, fc.structural_damping_g,
+                             fc.spline_max_points)
+    planform = wing_planform(eq.model)
+    point = flutter_point(basis, planform, case.altitude_m, case.aoa_rad, fc, case.extension_m)
+    a = float(standard_atmosphere(case.altitude_m).speed_of_sound_mps)
+    p = point.points
+    panels = (TelewingFlutter(modes.frequencies_hz, float(p.flutter_speed_mps),
+                              float(p.flutter_frequency_hz), float(p.flutter_speed_mps) / a)
+              if p.has_flutter else
+              TelewingFlutter(modes.frequencies_hz, float("nan"), float("nan"), float("nan")))
+    theory = PistonTheory(faces=fc.faces, coefficients=fc.coefficients,
+                          include_damping=fc.aero_damping)
+    aero = strip_piston_aerodynamics(
+        planform.panels(fc.n_span_panels, fc.n_chord_panels, fc.chordwise_spacing),
+        basis.points_m, basis.w_modes_m, case.aoa_rad, theory)
+    speeds = np.linspace(fc.speed_min_mps, fc.speed_max_mps, fc.n_speeds)
+    strips = p_method_flutter(basis, aero, case.altitude_m, 0.5 * planform.chord_m, speeds,
+                              fc.hump_peak_g)
+    return WingTelewing(modes.frequencies_hz, basis, nodes, panels, strips,
+                        point.coupled_modes, time.perf_counter() - t0)
+
+
+def modal_structure(basis: ModalBasis,
+                    complement_factor: float = 20.0) -> tuple[StructuralModel, object, object]:
+    """The exact modal reduction of a flutter basis onto its spline points.
+
+    The flutter equation of both codes needs of the structure only the basis: the natural
+    frequencies of the first N mass-normalised modes and their vertical displacement Phi (n_s x
+    N, rank N) at the spline points. With the pseudo-inverse P = Phi^+ (N x n_s) and the
+    projector Q = I - Phi P onto the rest of the points' space, the matrices on the points'
+    u_z
+
+        K = P^T diag(omega^2) P + c omega_c^2 Q,      M = P^T P + c Q
+
+    have exactly the basis as their first N modes (``K phi_i = omega_i^2 M phi_i``,
+    ``Phi^T M Phi = I``), and every other mode at omega_c = ``complement_factor`` times the
+    highest omega_i (c: the mean of diag(P^T P)). Given these, NASTRAN-95's flutter solution
+    (spline, CAERO5, K method) sees telewing's flutter equation exactly.
+
+    Parameters
+    ----------
+    basis : ModalBasis
+        Points (n_s, 3) [m], w (n_s, N) [m / sqrt(kg)], frequencies (N,) [Hz]; n_s > N.
+    complement_factor : float
+        omega_c / max omega_i (> 1).
+
+    Returns
+    -------
+    model : StructuralModel
+        The points as nodes with three translations (u_x, u_y held), in the basis's order.
+    k, m : csr_matrix, shape (3 n_s, 3 n_s)
+        [N/m], [kg] on the nodes' u_z.
+    """
+    import scipy.sparse as sp
+
+    from ..fem.constraints import Prescribed
+    from ..fem.dofs import DofMap
+
+    phi = np.asarray(basis.w_modes_m, dtype=float)
+    n_points, n_modes = phi.shape
+    if n_points <= n_modes or complement_factor <= 1.0:
+        raise ValueError("modal_structure needs more points than modes and complement_factor "
+                         "> 1")
+    u, sv, vt = np.linalg.svd(phi, full_matrices=False)
+    if sv[-1] <= 1e-12 * sv[0]:
+        raise ValueError("the modes are linearly dependent at the spline points")
+    p = (vt.T / sv) @ u.T                                    # (N, n_s) pseudo-inverse
+    q = np.eye(n_points) - u @ u.T
+    c = float(np.mean(np.sum(p * p, axis=0)))
+    omega = basis.omega_rads
+    omega_c = complement_factor * float(omega.max())
+    k_ss = (p.T * omega**2) @ p + c * omega_c**2 * q
+    m_ss = p.T @ p + c * q
+    index = np.full((n_points, 6), -1, dtype=np.int64)
+    index[:, :3] = np.arange(3 * n_points).reshape(n_points, 3)
+    dofmap = DofMap(index, 3 * n_points)
+    uz = index[:, 2]
+    n = 3 * n_points
+
+    def on_uz(a):
+        rows, cols = np.meshgrid(uz, uz, indexing="ij")
+        return sp.csr_matrix((a.ravel(), (rows.ravel(), cols.ravel())), shape=(n, n))
+
+    held = Prescribed(index[:, :2].ravel(), np.zeros(2 * n_points))
+    model = StructuralModel(Mesh(basis.points_m, ()), dofmap, (held,),
+                            prescribed_names=("modal reduction: u_z of the spline points only",))
+    return model, on_uz(k_ss), on_uz(m_ss)
+
+
+def wing_flutter_deck(case: WingCase, planform, ours: WingTelewing,
+                      spline_nodes_of_deck) -> FlutterDeck:
+    """NASTRAN-95's flutter set-up of the case: telewing's panels as CAERO5 strips, the spline
+    points ``spline_nodes_of_deck`` (node indices of the deck's structure), K method at three
+    Mach numbers and ``n_reduced_frequencies`` reduced frequencies around telewing's flutter
+    point on the strips (:class:`WingCase`)."""
+    fc = case.config.flutter
+    state = standard_atmosphere(case.altitude_m)
+    a = float(state.speed_of_sound_mps)
+    if not np.isfinite(ours.strips.speed_mps):
+        raise ValueError("telewing finds no flutter on the strips below V_max: no Mach numbers "
+                         "to give NASTRAN-95")
+    mach = ours.strips.mach
+    machs = mach * np.array([1.0 - case.mach_spread, 1.0, 1.0 + case.mach_spread])
+    k_flutter = 2.0 * np.pi * ours.strips.frequency_hz * 0.5 * planform.chord_m \
+        / ours.strips.speed_mps
+    ks = k_flutter * np.linspace(case.k_span[0], case.k_span[1], case.n_reduced_frequencies)
+    return FlutterDeck(
+        panels=planform.panels(fc.n_span_panels, fc.n_chord_panels, fc.chordwise_spacing),
+        spline_nodes=np.asarray(spline_nodes_of_deck), altitude_m=case.altitude_m,
+        density_kgm3=float(state.density_kgm3), sound_speed_mps=a, aoa_rad=case.aoa_rad,
+        speeds_mps=np.round(machs, 6) * a, reference_chord_m=planform.chord_m,
+        n_modes=fc.n_modes, van_dyke=fc.coefficients == "van_dyke",
+        structural_damping_g=fc.structural_damping_g, faces=fc.faces,
+        reduced_frequencies=tuple(float(k) for k in np.round(ks, 7)))
+
+
+def write_wing_deck(case: WingCase, folder: Path, eq, ours: WingTelewing | None = None,
+                    flutter: bool = True) -> tuple[Path, Path]:
+    """Write the NASTRAN-95 deck of the case and its matrix tape into ``folder``.
+
+    Parameters
+    ----------
+    case : WingCase
+    folder : Path
+        Created if missing; ``wing.dat`` (deck) and ``wing.op4`` (KGG, MGG) are written.
+    eq : EquivalentModel
+    ours : WingTelewing, optional
+        telewing's side (:func:`wing_telewing`): needed with ``flutter`` (the spline nodes, the
+        Mach numbers and reduced frequencies of the K method) and for ``case.structure =
+        "modal"`` (the basis).
+    flutter : bool
+        APP AERO SOL 10 (modes and flutter) or APP DISP SOL 3 (the modes only).
+
+    Returns
+    -------
+    (Path, Path)
+        The deck and the tape.
+    """
+    from ..io.nastran.deck import build_bdf, deck_text
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    if ours is None and (flutter or case.structure == "modal"):
+        raise ValueError("write_wing_deck needs telewing's side (ours) for a flutter deck or "
+                         "the modal structure")
+    if case.structure == "matrices":
+        model, k, m = wing_structure(eq), eq.k, eq.m
+        spline = ours.spline_nodes if ours is not None else None
+        eigen = {}
+        n_eigen = case.n_eigen
+        what = "telewing's assembled K and M of the wing"
+    else:
+        model, k, m = modal_structure(ours.basis, case.complement_factor)
+        spline = np.arange(model.mesh.n_nodes)
+        n_eigen = case.n_modes
+        f_top = float(ours.basis.frequencies_hz.max())
+        eigen = {"eigen_method": "INV", "eigen_range_hz": (0.0, 1.5 * f_top)}
+        what = (f"the exact modal reduction of telewing's {case.n_modes} flutter modes onto "
+                f"the {model.mesh.n_nodes} spline points")
+    tape = write_matrix_tape(folder / "wing.op4", model, k, m)
+    fdeck = wing_flutter_deck(case, wing_planform(eq.model), ours, spline) if flutter else None
+    e_mm = 1e3 * case.extension_m
+    bdf, _ = build_bdf(model, n_eigen, fdeck, title=f"telewing vs NASTRAN-95: wing e = "
+                       f"{e_mm:g} mm", dialect="nastran95", matrix_input=True, **eigen)
+    header = [f"telewing vs NASTRAN-95, check 3: rod-equivalent wing at e = {e_mm:g} mm "
+              f"(docs/nastran.md)",
+              f"rods E = {case.rods[0] * 1e-6:.9g} MPa, h = {case.rods[1] * 1e3:g} mm, "
+              f"alpha = {case.rods[2]:g}; KGG and MGG: {what} (wing.op4, unit "
+              f"{MATRIX_TAPE_UNIT})"]
+    deck = folder / "wing.dat"
+    deck.write_text(deck_text(bdf, header, dialect="nastran95"))
+    return deck, tape
+
+
+@dataclass(frozen=True)
+class WingComparison:
+    """telewing vs NASTRAN-95 on check 3.
+
+    Attributes
+    ----------
+    telewing : WingTelewing
+    nastran_frequencies_hz : ndarray, shape (n_eigen,)
+        NASTRAN-95's natural frequencies [Hz].
+    crossings : list of KCrossing
+        Its K-method V-g crossings (empty without the flutter run).
+    matched : KCrossing or None
+        Its matched point (None without the flutter run).
+    wall_time_s : float
+        Wall time of the NASTRAN-95 run [s].
+    n_compared : int
+    """
+
+    telewing: WingTelewing
+    nastran_frequencies_hz: np.ndarray
+    crossings: list
+    matched: object
+    wall_time_s: float
+    n_compared: int
+
+    @property
+    def mode_errors(self) -> np.ndarray:
+        """telewing / NASTRAN-95 - 1 of the first ``n_compared`` frequencies."""
+        n = self.n_compared
+        return self.telewing.frequencies_hz[:n] / self.nastran_frequencies_hz[:n] - 1.0
+
+    @property
+    def speed_error(self) -> float:
+        """telewing (strips) / NASTRAN-95 - 1 of the flutter speed."""
+        return self.telewing.strips.speed_mps / self.matched.velocity - 1.0
+
+    @property
+    def frequency_error(self) -> float:
+        """telewing (strips) / NASTRAN-95 - 1 of the flutter frequency."""
+        return self.telewing.strips.frequency_hz / self.matched.frequency_hz - 1.0
+
+
+def compare_wing_with_nastran95(case: WingCase, folder: Path, flutter: bool = True,
+                                timeout_s: float = 1800.0) -> WingComparison:
+    """Run telewing and NASTRAN-95 on check 3 (deck, tape and output in ``folder``).
+
+    Parameters
+    ----------
+    case : WingCase
+    folder : Path
+    flutter : bool
+        Modes and flutter (APP AERO SOL 10) or the modes only (APP DISP SOL 3).
+    timeout_s : float
+        Limit of the NASTRAN-95 run [s].
+
+    Returns
+    -------
+    WingComparison
+    """
+    from ..io.nastran import nastran95 as n95
+
+    eq = wing_equivalent(case)
+    ours = wing_telewing(case, eq)
+    deck, tape = write_wing_deck(case, folder, eq, ours, flutter)
+    run = n95.run_nastran95(deck, timeout_s=timeout_s, tapes={MATRIX_TAPE_UNIT: tape},
+                            open_core_words=case.open_core_words)
+    modes = n95.read_real_eigenvalues(run.output_path)
+    crossings, matched = [], None
+    if flutter:
+        crossings = n95.k_method_crossings(n95.read_flutter_summaries(run.output_path))
+        sound = float(standard_atmosphere(case.altitude_m).speed_of_sound_mps)
+        matched = n95.matched_point(crossings, sound)
+    return WingComparison(ours, modes.frequency_hz, crossings, matched, run.wall_time_s,
+                          case.n_compared)

@@ -11,7 +11,9 @@ what the deck does not represent.
 
 The same model objects also give a NASTRAN-95 deck (NASA's open-source Nastran, APP AERO SOL 10,
 K method): ``build_bdf(..., dialect="nastran95")`` and ``deck_text(..., dialect="nastran95")``;
-:mod:`.nastran95` runs it and reads the printed tables (docs/nastran.md, "NASTRAN-95").
+:mod:`.nastran95` runs it and reads the printed tables (docs/nastran.md, "NASTRAN-95"). With
+``matrix_input=True`` the deck has no element cards and NASTRAN-95 reads telewing's assembled
+stiffness and mass instead (:mod:`.matrices`; docs/nastran.md, "Check 3").
 
 Cards are built and written with pyNastran (S. Doyle, https://github.com/SteveDoyle2/pyNastran),
 large-field (16 characters, about 12 significant digits), atomically (temporary file, then
@@ -55,7 +57,8 @@ Modules
 :mod:`.units` the unit factors; :mod:`.model` the plain data written (:class:`StructuralModel`,
 :class:`FlutterDeck`, set ids); :mod:`.structure_cards` and :mod:`.flutter_cards` the cards of
 each; :mod:`.deck` the whole deck, its text and the atomic write; :mod:`.reader` the structure
-read back; :mod:`.nastran95` running NASTRAN-95 and reading its output.
+read back; :mod:`.nastran95` running NASTRAN-95 and reading its output; :mod:`.matrices`
+telewing's assembled K and M as NASTRAN-95 input (an OUTPUT4 tape read by INPUTT4).
 """
 
 from .deck import (

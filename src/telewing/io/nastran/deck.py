@@ -23,6 +23,7 @@ from .flutter_cards import (
     add_flutter_nastran95,
     nastran95_not_represented,
 )
+from .matrices import g_set_rows, matrix_alter
 from .model import (
     EIGRL_SID,
     FLUTTER_SID,
@@ -118,7 +119,8 @@ def _check_dialect(dialect: str) -> None:
 
 def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None = None,
               title: str = "telewing model", dialect: str = "msc",
-              eigen_range_hz: tuple[float, float] | None = None):
+              eigen_range_hz: tuple[float, float] | None = None, matrix_input: bool = False,
+              eigen_method: str | None = None):
     """The pyNastran ``BDF`` of a structure, its modes and optionally its flutter deck.
 
     Parameters
@@ -137,6 +139,16 @@ def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None 
     eigen_range_hz : (float, float), optional
         NASTRAN-95 only: use its inverse power method (EIGR INV) on this frequency range [Hz]
         instead of FEER (the default, faster). Ignored by the MSC dialect (EIGRL).
+    eigen_method : {"FEER", "INV", "GIV"}, optional
+        NASTRAN-95 only: its eigenvalue method (default FEER, or INV when ``eigen_range_hz``
+        is given). GIV (Givens, dense: small models with a non-singular mass) takes every root
+        in ``eigen_range_hz`` and ``n_modes`` eigenvectors.
+    matrix_input : bool
+        NASTRAN-95 only: no element cards; the stiffness and mass are telewing's assembled
+        matrices, read from a tape (:mod:`.matrices`: write it with
+        :func:`~telewing.io.nastran.matrices.write_matrix_tape`, run with
+        ``run_nastran95(..., tapes={15: path})``) by a rigid-format alter, without resequencing
+        (``NASTRAN BANDIT = -1``).
 
     Returns
     -------
@@ -146,7 +158,11 @@ def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None 
     _check_dialect(dialect)
     bdf = _bdf_class()(debug=None)
     if dialect == "nastran95":
-        return _build_bdf_nastran95(bdf, model, n_modes, flutter, title, eigen_range_hz)
+        return _build_bdf_nastran95(bdf, model, n_modes, flutter, title, eigen_range_hz,
+                                    matrix_input, eigen_method)
+    if matrix_input or eigen_method is not None:
+        raise ValueError("matrix_input and eigen_method are NASTRAN-95 options "
+                         "(dialect='nastran95')")
     from pyNastran.bdf.case_control_deck import CaseControlDeck
 
     sol = 145 if flutter is not None else 103
@@ -172,36 +188,39 @@ def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None 
 
 def _build_bdf_nastran95(bdf, model: StructuralModel, n_modes: int,
                          flutter: FlutterDeck | None, title: str,
-                         eigen_range_hz: tuple[float, float] | None = None):
-    """The NASTRAN-95 ``BDF``: the structure of :func:`add_structure` (shells and rods only),
-    EIGR instead of EIGRL (FEER, or INV on ``eigen_range_hz``; twice the roots wanted; mass
-    normalised), PARAM COUPMASS, and the flutter cards of :func:`add_flutter_nastran95`. The
-    executive and case control are kept as plain lines in ``bdf.executive_control_lines`` and
+                         eigen_range_hz: tuple[float, float] | None = None,
+                         matrix_input: bool = False, eigen_method: str | None = None):
+    """The NASTRAN-95 ``BDF``: the structure of :func:`add_structure` (shells and rods only;
+    with ``matrix_input`` no element cards, any element kind, and the alter of
+    :func:`~telewing.io.nastran.matrices.matrix_alter`, and DIAG 43 with FEER), EIGR instead of
+    EIGRL (FEER, INV or GIV, :func:`_eigr_card`; mass normalised), PARAM COUPMASS (element
+    decks), and the flutter cards of :func:`add_flutter_nastran95`. The executive and case
+    control are kept as plain lines in ``bdf.executive_control_lines`` and
     ``bdf.case_control_lines`` (:func:`deck_text` prints them; pyNastran's case-control object
     is not used)."""
     kinds = {b.kind for b in model.mesh.blocks} - set(NASTRAN95_KINDS)
-    if kinds:
+    if kinds and not matrix_input:
         raise ValueError(f"the NASTRAN-95 dialect writes shells and rods only; the model has "
                          f"{', '.join(sorted(kinds))} (NASTRAN-95 has no CHEXA / CPENTA / "
-                         f"PSOLID)")
-    counts = add_structure(bdf, model)
-    # twice the roots wanted: asked for exactly n_modes, FEER missed one root of a repeated
-    # pair and (on a cantilever plate, 8 asked) returned inaccurate roots, INV with NE = n_modes
-    # skipped the first torsion mode; with twice as many both found every root (docs/nastran.md)
-    if eigen_range_hz is None:
-        eigr = ["EIGR", EIGRL_SID, "FEER", 0.0, None, None, 2 * int(n_modes)]
-    else:
-        f1, f2 = (float(f) for f in eigen_range_hz)
-        if not 0.0 <= f1 < f2:
-            raise ValueError(f"eigen_range_hz must have 0 <= f1 < f2; got {eigen_range_hz}")
-        eigr = ["EIGR", EIGRL_SID, "INV", f1, f2, 2 * int(n_modes), int(n_modes)]
-    bdf.reject_cards.append([*eigr, None, None, "MASS"])
-    bdf.add_param("COUPMASS", [1])
+                         f"PSOLID; matrix_input=True gives telewing's assembled matrices)")
+    if matrix_input:
+        g_set_rows(model)  # the tape's limits: no rods, at most MAX_G_SET rows
+    counts = add_structure(bdf, model, elements=not matrix_input)
+    method = eigen_method or ("FEER" if eigen_range_hz is None else "INV")
+    bdf.reject_cards.append(_eigr_card(method, n_modes, eigen_range_hz))
+    if not matrix_input:
+        bdf.add_param("COUPMASS", [1])
     if flutter is not None:
         counts.update(add_flutter_nastran95(bdf, model, flutter))
     app, sol = ("AERO", "10,0") if flutter is not None else ("DISP", "3,0")
-    bdf.executive_control_lines = ["ID    TELEWING,DECK", f"APP   {app}", f"SOL   {sol}",
-                                   "TIME  600", "CEND"]
+    executive = ["ID    TELEWING,DECK", f"APP   {app}", f"SOL   {sol}", "TIME  600"]
+    if matrix_input:
+        # DIAG 43: FEER's older vector iteration (FEER3X), which does not save file positions:
+        # the saved ones hold the block number in 16 bits, and the wing's factor takes more
+        # than 65535 blocks ("I/O SUBSYSTEM ERROR 102 / 121 ... ON FILE PHIA"; docs/nastran.md)
+        diag = ["DIAG  43"] if method == "FEER" else []
+        executive = ["NASTRAN BANDIT=-1", *executive, *diag, *matrix_alter(app)]
+    bdf.executive_control_lines = [*executive, "CEND"]
     cases = [f"TITLE = {title}"[:72].upper(), "ECHO = NONE"]
     if counts["spc1"]:
         cases.append(f"SPC = {SPC_SID}")
@@ -215,6 +234,35 @@ def _build_bdf_nastran95(bdf, model: StructuralModel, n_modes: int,
     bdf.case_control_lines = cases
     bdf.case_control_deck = None
     return bdf, counts
+
+
+#: NASTRAN-95 eigenvalue methods the dialect writes (EIGR).
+EIGEN_METHODS = ("FEER", "INV", "GIV")
+
+
+def _eigr_card(method: str, n_modes: int,
+               eigen_range_hz: tuple[float, float] | None) -> list:
+    """The NASTRAN-95 EIGR card (mass normalisation) of ``method``.
+
+    FEER from 0 Hz and INV on ``eigen_range_hz`` ask for twice the roots wanted: asked for
+    exactly ``n_modes``, FEER missed one root of a repeated pair and (on a cantilever plate, 8
+    asked) returned inaccurate roots, INV with NE = ``n_modes`` skipped the first torsion mode;
+    with twice as many both found every root (docs/nastran.md). GIV (dense) takes every root in
+    ``eigen_range_hz`` and ``n_modes`` vectors.
+    """
+    if method not in EIGEN_METHODS:
+        raise ValueError(f"eigen_method must be one of {EIGEN_METHODS}; got {method!r}")
+    if method == "FEER":
+        fields = [0.0, None, None, 2 * int(n_modes)]
+    else:
+        if eigen_range_hz is None:
+            raise ValueError(f"EIGR {method} needs eigen_range_hz")
+        f1, f2 = (float(f) for f in eigen_range_hz)
+        if not 0.0 <= f1 < f2:
+            raise ValueError(f"eigen_range_hz must have 0 <= f1 < f2; got {eigen_range_hz}")
+        fields = [f1, f2, 2 * int(n_modes), int(n_modes)] if method == "INV" \
+            else [f1, f2, None, int(n_modes)]
+    return ["EIGR", EIGRL_SID, method, *fields, None, None, "MASS"]
 
 
 #: Card containers whose pyNastran 1.4 writers ignore the field size (always 8 characters,
@@ -292,7 +340,10 @@ def label_continuations(text: str, prefix: str = "C") -> str:
     unique seven-character label in columns 73-80 (``*`` when the next line is a large-field
     continuation), and the continuation the same label in columns 1-8. Empty continuations
     that end a card are dropped (empty ones inside a card are kept: they hold the positions of
-    the fields after them). Comment lines are cut to 80 columns.
+    the fields after them), except that a large-field card keeps an even number of physical
+    lines: each pair of them is one card image of fields 1-10, and NASTRAN-95 rejects a card
+    that ends on the first half of an image (an MPC with an odd number of terms: "FORMAT ERROR
+    ON BULK DATA CARD MPC"). Comment lines are cut to 80 columns.
 
     Parameters
     ----------
@@ -322,12 +373,12 @@ def label_continuations(text: str, prefix: str = "C") -> str:
         ends = following is None or not is_cont(lines[following])
         if is_cont(line) and not line[8:].strip() and ends:
             keep[i] = False
+    lines = _even_large_field_cards([line for line, k in zip(lines, keep, strict=True) if k],
+                                    is_card, is_cont)
     out: list[str] = []
     count = 0
     last = None  # index in out of the last physical card line
-    for line, kept in zip(lines, keep, strict=True):
-        if not kept:
-            continue
+    for line in lines:
         if line.startswith("$"):
             out.append(line[:80].rstrip())
             continue
@@ -348,6 +399,31 @@ def label_continuations(text: str, prefix: str = "C") -> str:
             last = len(out)
         out.append(line.rstrip())
     return "\n".join(out) + "\n"
+
+
+def _even_large_field_cards(lines: list[str], is_card, is_cont) -> list[str]:
+    """``lines`` with an empty large-field continuation (``*``) added to every large-field card
+    (name ending in ``*``) that has an odd number of physical lines."""
+    out: list[str] = []
+    large, n_lines = False, 0
+
+    def close() -> None:
+        if large and n_lines % 2:
+            # after the card's last physical line (comments may follow it)
+            at = len(out)
+            while at > 0 and not is_card(out[at - 1]):
+                at -= 1
+            out.insert(at, "*")
+
+    for line in lines:
+        if is_card(line) and not is_cont(line):
+            close()
+            large, n_lines = line[:8].rstrip().endswith("*"), 1
+        elif is_cont(line):
+            n_lines += 1
+        out.append(line)
+    close()
+    return out
 
 
 def _deck_text_nastran95(bdf, header: Sequence[str]) -> str:

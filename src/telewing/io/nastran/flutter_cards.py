@@ -54,19 +54,34 @@ def _reduced_frequencies(deck: FlutterDeck) -> list[float]:
     return [float(k) for k in np.geomspace(1e-3, max(1.2 * k_top, 1.0), 8)]
 
 
-def _strip_cards(bdf, model: StructuralModel, deck: FlutterDeck, ntheory: int) -> int:
+#: NASTRAN-95 numbers the points and coordinate systems it generates for the aerodynamic
+#: macro-elements from 1,000,001 up (APD: CIDBX = 1000000), so its CAERO5 boxes stay below.
+NASTRAN95_AERO_ID_LIMIT = 1_000_000
+
+
+def _strip_cards(bdf, model: StructuralModel, deck: FlutterDeck, ntheory: int,
+                 nastran95: bool = False) -> int:
     """AERO, SET1, and per chordwise row its CAERO5, PAERO5 / AEFACT and SPLINE1 (deck units);
-    ``ntheory`` is CAERO5's NTHRY. Returns the number of rows (CAERO5 cards)."""
+    ``ntheory`` is CAERO5's NTHRY. Returns the number of rows (CAERO5 cards).
+
+    The CAERO5 ids start at a power of ten above the largest GRID id (two above for MSC; for
+    NASTRAN-95 one above, below :data:`NASTRAN95_AERO_ID_LIMIT`), row r at ``base + r step``
+    with ``step`` a power of ten above the strips per row."""
     machs = deck.machs
     chord_mm = deck.reference_chord_m * MM_PER_M
     bdf.add_aero(0.0, chord_mm, 1.0, comment="AERO: REFC = chord [mm]; RHOREF = 1 t/mm^3, so "
                                              "the FLFACT densities are absolute [t/mm^3]")
-    grid_max = model.mesh.n_nodes + sum(rs.n_rods for rs in model.rods) * 2
-    base = 10 ** (_digits(grid_max) + 1)
+    grid_max = model.first_offset_id - 1 + sum(rs.n_rods for rs in model.rods) * 2
     rows = _chordwise_rows(deck.panels)
     n_span = deck.panels.n_span
     step = 10 ** _digits(n_span)
-    bdf.add_set1(SPLINE_SET_SID, [int(n) + 1 for n in np.unique(deck.spline_nodes)],
+    base = 10 ** (_digits(grid_max) + (0 if nastran95 else 1))
+    if nastran95 and base + len(rows) * step > NASTRAN95_AERO_ID_LIMIT:
+        raise ValueError(f"NASTRAN-95 numbers its own aerodynamic points from "
+                         f"{NASTRAN95_AERO_ID_LIMIT + 1}: {len(rows)} CAERO5 rows of "
+                         f"{n_span} strips above GRID {grid_max} do not fit below it")
+    grid_ids = model.node_grid_ids
+    bdf.add_set1(SPLINE_SET_SID, [int(grid_ids[n]) for n in np.unique(deck.spline_nodes)],
                  comment="spline points: the structural nodes of telewing's infinite plate "
                          "spline")
     aefact = 1000
@@ -236,7 +251,7 @@ def add_flutter_nastran95(bdf, model: StructuralModel, deck: FlutterDeck) -> dic
         raise ValueError(f"NASTRAN-95 allows at most {NASTRAN95_MAX_MACRO_ELEMENTS} aerodynamic "
                          f"macro-elements (CAERO5); the panels have {n_rows} chordwise rows")
     machs = deck.machs
-    n_rows = _strip_cards(bdf, model, deck, 2 if deck.van_dyke else 0)
+    n_rows = _strip_cards(bdf, model, deck, 2 if deck.van_dyke else 0, nastran95=True)
     k = k_method_frequencies(deck)
     k_mk = [float(v) for v in np.geomspace(min(k), max(k), 8)]
     k_mk[0], k_mk[-1] = min(k), max(k)

@@ -83,6 +83,10 @@ class StructuralModel:
     rods : tuple of RodSet
     prescribed_names, constraint_names : tuple of str
         Labels written as comments before the cards of each entry (optional).
+    grid_ids : int ndarray, shape (n_nodes,), optional
+        GRID id of each node (distinct, > 0); default node ``i`` is GRID ``i + 1``. Offset rod
+        ends are numbered after the largest. NASTRAN-95 orders its degrees of freedom by GRID
+        id, which sets the profile of its matrices (:mod:`.matrices`).
     """
 
     mesh: Mesh
@@ -92,6 +96,29 @@ class StructuralModel:
     rods: tuple[RodSet, ...] = ()
     prescribed_names: tuple[str, ...] = ()
     constraint_names: tuple[str, ...] = ()
+    grid_ids: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.grid_ids is None:
+            return
+        n = self.mesh.n_nodes
+        ids = np.asarray(self.grid_ids, dtype=np.int64).copy()
+        if ids.shape != (n,) or np.any(ids <= 0) or np.unique(ids).size != n:
+            raise ValueError(f"grid_ids must be {n} distinct positive integers (one per node)")
+        ids.setflags(write=False)
+        object.__setattr__(self, "grid_ids", ids)
+
+    @property
+    def node_grid_ids(self) -> np.ndarray:
+        """GRID id of each node, shape (n_nodes,): ``grid_ids``, or ``i + 1``."""
+        if self.grid_ids is None:
+            return np.arange(1, self.mesh.n_nodes + 1, dtype=np.int64)
+        return self.grid_ids
+
+    @property
+    def first_offset_id(self) -> int:
+        """GRID id of the first offset rod end (after the largest node GRID id)."""
+        return int(self.node_grid_ids.max(initial=0)) + 1
 
 
 def equivalent_structure(eq) -> StructuralModel:

@@ -39,10 +39,12 @@ class _Ids:
         return self.properties[key]
 
 
-def _block_cards(bdf, ids: _Ids, block: ElementBlock, first_eid: int) -> int:
-    """Element and property cards of one block; returns the next element id."""
+def _block_cards(bdf, ids: _Ids, block: ElementBlock, first_eid: int,
+                 grid_ids: np.ndarray) -> int:
+    """Element and property cards of one block (nodes as ``grid_ids``); returns the next
+    element id."""
     mid = ids.material(bdf, block.material)
-    conn = block.connectivity + 1
+    conn = grid_ids[block.connectivity]
     card = NASTRAN_ELEMENTS[block.kind]
     if element_kind(block.kind).is_shell:
         t_mm = block.thickness_m * MM_PER_M
@@ -72,17 +74,17 @@ def _block_cards(bdf, ids: _Ids, block: ElementBlock, first_eid: int) -> int:
 def _offset_grids(model: StructuralModel) -> tuple[np.ndarray, list[np.ndarray]]:
     """Offset rod ends: their (node, coordinates [m]) and each rod set's GRID ids (n_rods, 2)."""
     nodes_m = model.mesh.nodes_m
-    n = model.mesh.n_nodes
+    first = model.first_offset_id
     extra: dict[tuple, int] = {}
     owner, coords, grid_ids = [], [], []
     for rs in model.rods:
-        ids = rs.node_pairs + 1
+        ids = model.node_grid_ids[rs.node_pairs]
         off = np.any(rs.ends_m != nodes_m[rs.node_pairs], axis=2)
         for r, end in zip(*np.nonzero(off), strict=True):
             node = int(rs.node_pairs[r, end])
             key = (node, *map(float, rs.ends_m[r, end]))
             if key not in extra:
-                extra[key] = n + len(extra) + 1
+                extra[key] = first + len(extra)
                 owner.append(node)
                 coords.append(rs.ends_m[r, end])
             ids[r, end] = extra[key]
@@ -116,14 +118,14 @@ def _spc_cards(bdf, model: StructuralModel, n_offset: int) -> int:
         np.bitwise_or.at(mask, node_of[dofs], np.left_shift(1, comp_of[dofs]))
         for i, bits in enumerate(np.unique(mask[mask > 0])):
             comps = "".join(str(c + 1) for c in range(6) if bits >> c & 1)
-            grids = np.nonzero(mask == bits)[0] + 1
+            grids = model.node_grid_ids[np.nonzero(mask == bits)[0]]
             bdf.add_spc1(SPC_SID, comps, [int(g) for g in grids], comment=name if i == 0 else "")
             count += 1
     index = model.dofmap.index
     used = index[:, 0] >= 0
-    no_rotation = np.nonzero(used & (index[:, 3] < 0))[0] + 1
-    unused = np.nonzero(~used)[0] + 1
-    offset = model.mesh.n_nodes + 1 + np.arange(n_offset)
+    no_rotation = model.node_grid_ids[used & (index[:, 3] < 0)]
+    unused = model.node_grid_ids[~used]
+    offset = model.first_offset_id + np.arange(n_offset)
     if no_rotation.size or offset.size:
         bdf.add_spc1(SPC_SID, "456", [int(g) for g in np.concatenate([no_rotation, offset])],
                      comment="rotations telewing does not have (solid and rod nodes, offset "
@@ -154,44 +156,61 @@ def _mpc_cards(bdf, model: StructuralModel, offsets) -> int:
             order = np.r_[np.nonzero(cols == s)[0], np.nonzero(cols != s)[0]]
             if cols[order[0]] != s:
                 raise ValueError(f"constraint row {r}: slave DOF {s} has no coefficient")
-            bdf.add_mpc(MPC_SID, [int(node_of[c]) + 1 for c in cols[order]],
+            bdf.add_mpc(MPC_SID, [int(model.node_grid_ids[node_of[c]]) for c in cols[order]],
                         [int(comp_of[c]) + 1 for c in cols[order]],
                         [float(v) for v in vals[order]], comment=name if r == 0 else "")
             count += 1
-    first = model.mesh.n_nodes + 1
+    first = model.first_offset_id
     for k, node in enumerate(offsets["node"]):
         for c in (1, 2, 3):
-            bdf.add_mpc(MPC_SID, [first + k, int(node) + 1], [c, c], [1.0, -1.0],
+            bdf.add_mpc(MPC_SID, [first + k, int(model.node_grid_ids[node])], [c, c], [1.0, -1.0],
                         comment=("offset rod ends: translations of the end GRID equal those of "
                                  "the node it is attached to") if k == 0 and c == 1 else "")
             count += 1
     return count
 
 
-def add_structure(bdf, model: StructuralModel) -> dict[str, int]:
+def add_structure(bdf, model: StructuralModel, elements: bool = True) -> dict[str, int]:
     """Add the structural cards of ``model`` to a pyNastran ``BDF`` (deck units).
+
+    Parameters
+    ----------
+    bdf : pyNastran.bdf.bdf.BDF
+    model : StructuralModel
+    elements : bool
+        Write the element, property and material cards (default). False writes the GRIDs,
+        SPC1 and MPC cards only: the stiffness and mass then come as assembled matrices
+        (:mod:`.matrices`), so the model must have no rods of its own (they are in the
+        stiffness matrix).
 
     Returns
     -------
     dict
         Card counts: ``grids``, ``offset_grids``, ``elements``, ``rods``, ``spc1``, ``mpc``.
     """
+    if not elements and model.rods:
+        raise ValueError("a model without element cards has no rods: their stiffness belongs "
+                         "to the assembled matrix (leave StructuralModel.rods empty)")
     for rs in model.rods:
         if np.any(model.dofmap.index[rs.node_pairs.ravel(), :3] < 0):
             raise ValueError(f"rod set {rs.name!r} connects a node without translations")
     nodes_mm = model.mesh.nodes_m * MM_PER_M
+    default_ids = model.grid_ids is None
+    first_comment = ("telewing node i is GRID i + 1 [mm]" if default_ids
+                     else "telewing's nodes, renumbered (StructuralModel.grid_ids) [mm]")
     for i, xyz in enumerate(nodes_mm):
-        bdf.add_grid(i + 1, [float(v) for v in xyz],
-                     comment="telewing node i is GRID i + 1 [mm]" if i == 0 else "")
+        bdf.add_grid(int(model.node_grid_ids[i]), [float(v) for v in xyz],
+                     comment=first_comment if i == 0 else "")
     offsets, rod_grids = _offset_grids(model)
     for k, xyz in enumerate(offsets["xyz"] * MM_PER_M):
-        bdf.add_grid(model.mesh.n_nodes + k + 1, [float(v) for v in xyz],
+        bdf.add_grid(model.first_offset_id + k, [float(v) for v in xyz],
                      comment="offset rod ends (x + h n), tied to their nodes by MPC"
                      if k == 0 else "")
     ids = _Ids()
     eid = 1
-    for block in model.mesh.blocks:
-        eid = _block_cards(bdf, ids, block, eid)
+    if elements:
+        for block in model.mesh.blocks:
+            eid = _block_cards(bdf, ids, block, eid, model.node_grid_ids)
     n_continuum = eid - 1
     for rs, grids in zip(model.rods, rod_grids, strict=True):
         mid = ids.material(bdf, rs.material)

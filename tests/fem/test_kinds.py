@@ -106,7 +106,7 @@ def test_the_kernel_of_each_kind_has_the_registered_size(name):
 
 
 def test_format_codes_agree_with_meshio():
-    meshio = pytest.importorskip("meshio")
+    import meshio  # a required dependency (pyproject.toml): no skip
     from meshio._vtk_common import meshio_to_vtk_type
     from meshio.gmsh.common import _gmsh_to_meshio_type
 
@@ -118,7 +118,8 @@ def test_format_codes_agree_with_meshio():
 
 
 def test_the_vtu_writer_uses_the_registry(tmp_path):
-    meshio = pytest.importorskip("meshio")
+    import meshio  # a required dependency (pyproject.toml): no skip
+
     from telewing.io.vtu import write_vtu
 
     mesh = Mesh(NODES, tuple(_block(name) for name in ELEMENT_KINDS))

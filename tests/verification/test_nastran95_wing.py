@@ -88,7 +88,9 @@ def check3(tmp_path_factory):
 def test_check3_modes_of_the_modal_reduction(check3):
     case = cases.CHECK3_MODAL
     ours = check3.telewing
-    assert ours.spline_nodes.size == pytest.approx(cases.CI_SPLINE_POINTS, rel=0.1)
+    # the exposed upper skin's 928 nodes thinned evenly to at most the cap: 289 points, exactly
+    # (the thinning is deterministic; docs/nastran.md, "Check 3")
+    assert ours.spline_nodes.size == 289 <= cases.CI_SPLINE_POINTS
     theirs = check3.nastran_frequencies_hz
     assert theirs.size >= case.n_modes
     errors = ours.basis.frequencies_hz / theirs[:case.n_modes] - 1.0

@@ -59,12 +59,26 @@ Modules
 :mod:`.units` the unit factors; :mod:`.model` the plain data written (:class:`StructuralModel`,
 :class:`FlutterDeck`, set ids); :mod:`.structure_cards` and :mod:`.flutter_cards` the cards of
 each; :mod:`.deck` the whole deck and its text; :mod:`.equivalent` the deck of a morph state
-(both dialects) and its atomic write; :mod:`.reader` the structure read back; :mod:`.nastran95`
-running NASTRAN-95 and reading its output; :mod:`.matrices` telewing's assembled K and M (or
-the exact modal reduction of a flutter basis) as NASTRAN-95 input (an OUTPUT4 tape read by
-INPUTT4).
+(both dialects) and its atomic write; :mod:`.reader` the structure read back; :mod:`.bulk` a
+user's bulk data deck read into telewing's objects in a declared unit system
+(docs/bulk_data.md), with :mod:`.set_cards` the SET1 / BSURF / BSURFS cards of named sets;
+:mod:`.nastran95` running NASTRAN-95 and reading its output; :mod:`.matrices` telewing's
+assembled K and M (or the exact modal reduction of a flutter basis) as NASTRAN-95 input (an
+OUTPUT4 tape read by INPUTT4).
 """
 
+from .bulk import (
+    SOLUTION_CARDS,
+    SUPPORTED_CARDS,
+    UNIT_ALIASES,
+    UNIT_SYSTEMS,
+    AeroStrips,
+    BulkModel,
+    Paero5,
+    UnsupportedCardsError,
+    element_face_set,
+    read_bulk_data,
+)
 from .deck import (
     DIALECTS,
     PYNASTRAN_INSTALL,
@@ -102,6 +116,7 @@ from .model import (
     flutter_deck,
 )
 from .reader import DeckStructure, read_deck_structure
+from .set_cards import WrittenSets, add_set_cards
 from .structure_cards import add_structure
 from .units import MM2_PER_M2, MM_PER_M, MPA_PER_PA, TMM3_PER_KGM3
 
@@ -118,28 +133,40 @@ __all__ = [
     "MPC_SID",
     "NASTRAN_ELEMENTS",
     "PYNASTRAN_INSTALL",
+    "SOLUTION_CARDS",
     "SPC_SID",
     "SPLINE_NODE_SET",
     "SPLINE_SET_SID",
     "STRUCTURES",
+    "SUPPORTED_CARDS",
     "TABDMP_SID",
     "TMM3_PER_KGM3",
+    "UNIT_ALIASES",
+    "UNIT_SYSTEMS",
+    "AeroStrips",
+    "BulkModel",
     "DeckStructure",
     "FlutterDeck",
     "Nastran95Deck",
+    "Paero5",
     "RodSet",
     "StructuralModel",
+    "UnsupportedCardsError",
+    "WrittenSets",
     "add_flutter",
     "add_flutter_nastran95",
+    "add_set_cards",
     "add_structure",
     "build_bdf",
     "deck_text",
+    "element_face_set",
     "equivalent_nastran95_deck",
     "equivalent_structure",
     "flutter_deck",
     "k_method_around",
     "label_continuations",
     "pynastran_missing",
+    "read_bulk_data",
     "read_deck_structure",
     "write_equivalent_deck",
     "write_nastran95_deck",

@@ -208,6 +208,9 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
     fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
                             mdl.prescribed, mdl.constraints, update="woodbury", output="solve")
     assert fm.krylov and fm.schur_jj is not None
+    # the large-interface route keeps A^-1 in float32, the null-space part in float64
+    inv = fm._solver.inverse
+    assert inv.ainv.dtype == np.float32 and inv.null_part.dtype == np.float64
     seen = []
     solve = deflated_cg.solve
 

@@ -1,5 +1,8 @@
 """Dense SPD algebra (telewing.fem.dense): MKL and scipy paths against numpy."""
 
+import mmap
+import sys
+
 import numpy as np
 import pytest
 
@@ -72,3 +75,54 @@ def test_factor_of_a_square_block_of_a_larger_matrix(backend):
     np.testing.assert_allclose(fac.solve(np.arange(45.0)), want, rtol=1e-10)
     with pytest.raises(ValueError, match="C-contiguous"):
         dense.spd_inverse_inplace(_spd(60)[:45, :45])
+
+
+@pytest.mark.parametrize("q", [1, dense.TRANSPOSED_FROM - 1, dense.TRANSPOSED_FROM, 40])
+def test_symmetric_product_and_the_single_precision_copy(backend, q):
+    a = _spd(300, seed=2)
+    rng = np.random.default_rng(3)
+    b = rng.standard_normal((300, q))
+    n, u = a.shape[1], np.finfo(float).eps / 2
+    exact = np.abs(a) @ np.abs(b)
+    # the forward error bound of the float64 product (see above), whichever way it is formed
+    assert np.all(np.abs(dense.symmetric_matmul(a, b) - a @ b) <= 2 * n * u / (1 - n * u) * exact)
+    a32 = dense.single_copy(a, block=64)
+    assert a32.dtype == np.float32
+    np.testing.assert_array_equal(a32, a.astype(np.float32))
+    # float32 storage and products: the same bound with the unit roundoff of float32, plus
+    # the rounding of b to float32 (one more u32 |A| |B|)
+    u32 = np.finfo(np.float32).eps / 2
+    y = dense.matmul(a32, b)
+    assert y.dtype == np.float64
+    assert np.all(np.abs(y - a @ b) <= (2 * (n + 2) * u32 / (1 - (n + 2) * u32)) * exact)
+
+
+def test_single_precision_in_place_keeps_the_values_and_releases_half_the_buffer():
+    rng = np.random.default_rng(4)
+    for n, k in [(1, 3), (5, 7), (700, 300), (1000, 1000)]:
+        a = rng.standard_normal((n, k))
+        expected = a.astype(np.float32)
+        out = dense.to_single_inplace(a, block=64)
+        assert out.dtype == np.float32 and out.shape == (n, k)
+        np.testing.assert_array_equal(out, expected)
+    # a view (not owning its buffer) is copied instead; the original is left alone
+    base = rng.standard_normal((40, 40))
+    view = base[:20]
+    out = dense.to_single_inplace(view)
+    np.testing.assert_array_equal(out, view.astype(np.float32))
+    assert out.base is None or out.base is not base
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc/self/statm is Linux's")
+def test_single_precision_in_place_returns_the_second_half_to_the_system():
+    def resident_bytes():
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * mmap.PAGESIZE
+
+    a = np.ones((4000, 8000))  # 256 MB, every page touched
+    before = resident_bytes()
+    out = dense.to_single_inplace(a)
+    released = before - resident_bytes()
+    # half of the buffer (128 MB) is released, up to the pages at its ends and noise
+    assert released >= 0.9 * a.nbytes / 2
+    assert out[-1, -1] == 1.0 and out.dtype == np.float32

@@ -82,7 +82,7 @@ from scipy.spatial import cKDTree
 from ..fem.assembly import assemble, scatter
 from ..fem.condensation import Condensation, SingularRestError, condense
 from ..fem.constraints import LinearConstraints, Prescribed, Reduction, build_reduction
-from ..fem.dense import SINGULAR_PIVOT_RATIO, matmul
+from ..fem.dense import SINGULAR_PIVOT_RATIO, matmul, symmetric_matmul
 from ..fem.dofs import DofMap
 from ..fem.elements import block_matrices
 from ..fem.elements.rod import axial_stiffness
@@ -115,6 +115,11 @@ DENSE_BLAS_THREADS = 1
 WOODBURY_RESIDUAL = 1.0e-8
 #: Steps of iterative refinement of a Woodbury solution before it is declared singular.
 WOODBURY_REFINEMENTS = 3
+#: The same with the float32 ``A^-1`` of the large-interface route: its products round in
+#: float32, so each step gains about two digits instead of about eight (measured on the
+#: two-layer test model, E = 1000 GPa, h = 0.05 mm, alpha = 10: 2.6e-2, 7.2e-4, 7.0e-6,
+#: 6.9e-8, 1.0e-9).
+WOODBURY_REFINEMENTS_SINGLE = 10
 #: Interface updates of :func:`prepare_fast_model`.
 UPDATES = ("schur", "woodbury")
 #: Output (focus) displacements: dense ``Q_oJ`` or one back-substitution per batch.
@@ -304,8 +309,11 @@ class WoodburyUpdate:
     inverse : RegularisedInverse
         ``A^-1`` and the regularisation rows.
     start : tuple (Z, S_JJ Z) or None
-        Deflated PCG's basis (orthonormal basis of ``A^-1 U_p^T``) and its image; None: no
-        PCG.
+        Deflated PCG's basis (orthonormal; its first ``n_null`` columns span ``A^-1 U_p^T``,
+        which holds the null space of ``S_JJ``) and its image; None: no PCG.
+    n_null : int
+        Columns of Z that span ``A^-1 U_p^T`` (formed in float64): a rod set is singular
+        exactly when ``Z_0^T K_J Z_0`` on them is (:func:`_frees_a_part`).
     full_residual : bool
         Check solutions against the full sparse system (``output="solve"``) instead of the
         dense ``S_JJ``.
@@ -314,6 +322,7 @@ class WoodburyUpdate:
     inverse: RegularisedInverse
     start: tuple[np.ndarray, np.ndarray] | None
     full_residual: bool
+    n_null: int = 0
     name = "woodbury"
 
     @property
@@ -355,7 +364,8 @@ class WoodburyUpdate:
             return system.residual(rods, cols[which], rhs[:, which], u, self.full_residual)
 
         uj, ur = solve_batch(self.inverse, caps, rhs, residual, tol=WOODBURY_RESIDUAL,
-                             max_refinements=WOODBURY_REFINEMENTS)
+                             max_refinements=WOODBURY_REFINEMENTS_SINGLE
+                             if self.inverse.ainv.dtype == np.float32 else WOODBURY_REFINEMENTS)
         u_j[:, cols] = uj
         if u_r is not None and ur is not None:
             u_r[:, cols] = ur
@@ -364,7 +374,8 @@ class WoodburyUpdate:
         """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`), in chunks
         whose ``U Z`` arrays (rods x n_z per set, :func:`_deflated_images`) stay under
         :data:`KRYLOV_BATCH_BYTES`; the converged columns that pass the residual check are
-        written into ``u_j`` / ``u_r``. Returns the columns left for the Woodbury update."""
+        written into ``u_j`` / ``u_r``. Returns the columns left for the Woodbury update
+        (not the singular sets, which stay NaN)."""
         z, sz = self.start
         szz = z.T @ sz
         left, chunk, held = [], [], 0
@@ -384,14 +395,24 @@ class WoodburyUpdate:
         """:meth:`_krylov_group` for the columns ``cols`` of the batch (``szz = Z^T S_JJ Z``)."""
         system = model._system
         part = [rods[c] for c in cols]
-        rhs = system.rhs(rods, cols)
         z, sz = self.start
+        images = _deflated_images(part, z, sz, szz)
+        singular = np.array([_frees_a_part(img.e[: self.n_null, : self.n_null])
+                             for img in images], dtype=bool)
+        if singular.any():
+            keep = ~singular
+            cols, part = cols[keep], [p for p, k in zip(part, keep, strict=True) if k]
+            images = [img for img, k in zip(images, keep, strict=True) if k]
+            if not cols.size:
+                return cols
+        rhs = system.rhs(rods, cols)
 
         def apply_k(x, which):
-            return matmul(system.cond.schur, x) + rod_forces([part[c] for c in which], x, False)
+            return (symmetric_matmul(system.cond.schur, x)
+                    + rod_forces([part[c] for c in which], x, False))
 
-        x, conv = deflated_cg.solve(apply_k, lambda v: matmul(self.inverse.ainv, v), z,
-                                    _deflated_images(part, z, sz, szz), rhs, tol=KRYLOV_TOL)
+        x, conv = deflated_cg.solve(apply_k, self.inverse.times, z, images, rhs,
+                                    tol=KRYLOV_TOL)
         if conv.any():
             loc = np.nonzero(conv)[0]
             c = cols[loc]
@@ -417,6 +438,18 @@ def _deflated_images(rods: Sequence[RodsOnJ], z: np.ndarray, sz: np.ndarray,
             szz + uz.T @ (r.k[:, None] * uz),
             lambda v, r=r, uz=uz: sz.T @ v + uz.T @ (r.k * (r.u_rj @ v))))
     return out
+
+
+def _frees_a_part(e_null: np.ndarray) -> bool:
+    """True if the rods leave a part free: ``Z_0^T K_J Z_0`` (n_null, n_null) on a basis of a
+    space that holds the null space of ``S_JJ`` is singular (``K_J`` is positive
+    semi-definite, so ``K_J v = 0`` for some v in the null space of ``S_JJ`` exactly when it
+    is), judged by :data:`SINGULAR_PIVOT_RATIO` on its eigenvalues. Independent of the
+    precision of ``A^-1``, unlike the Woodbury capacitance's pivots."""
+    if e_null.size == 0:
+        return False
+    lam = np.linalg.eigvalsh(0.5 * (e_null + e_null.T))
+    return not lam[0] > SINGULAR_PIVOT_RATIO * lam[-1]
 
 
 InterfaceSolver = CholeskyUpdate | WoodburyUpdate
@@ -672,7 +705,10 @@ def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceS
     ``"woodbury"`` forms the regularised inverse ``A^-1`` of ``S_JJ`` (in ``S_JJ``'s memory
     when ``output="solve"`` and no PCG: ``system.cond.schur`` is then set to None) and, with
     ``krylov`` on (``"auto"``: with ``output="solve"``), deflated PCG's basis: ``A^-1 U_p^T``
-    (the null space of ``S_JJ``) and the ``deflation_modes`` softest modes of A.
+    (the null space of ``S_JJ``) and the ``deflation_modes`` softest modes of A. With PCG and
+    ``output="solve"`` (the large-interface route) ``A^-1`` is kept in float32: it is the
+    preconditioner and the Woodbury fallback, whose results the residual checks correct
+    (docs/equivalence.md, "Products with the interface matrices").
     """
     if update == "schur":
         return CholeskyUpdate()
@@ -681,17 +717,19 @@ def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceS
     u_p = u_p_rows()
     in_place = output == "solve" and not use_krylov
     with blas_limit(blas_threads if schur.shape[0] < LARGE_CAPACITANCE else None):
-        inverse = regularised_inverse(schur, u_p, overwrite=in_place)
+        inverse = regularised_inverse(schur, u_p, overwrite=in_place,
+                                      single=use_krylov and output == "solve")
     if in_place:
         system.cond.schur = None  # its memory now holds the inverse
     start = None
     if use_krylov:  # orthonormal basis of A^-1 U_p^T (A^-1 symmetric) and the soft modes
         n_j = schur.shape[0]
-        soft = deflated_cg.soft_subspace(lambda x: matmul(inverse.ainv, x), n_j,
+        soft = deflated_cg.soft_subspace(inverse.times, n_j,
                                          min(int(deflation_modes), n_j // 40))
-        z = np.linalg.qr(np.hstack([np.asarray(u_p @ inverse.ainv).T, soft]))[0]
-        start = (z, matmul(schur, z))
-    return WoodburyUpdate(inverse, start, full_residual=output == "solve")
+        z = np.linalg.qr(np.hstack([inverse.null_part, soft]))[0]
+        start = (z, symmetric_matmul(schur, z))
+    return WoodburyUpdate(inverse, start, full_residual=output == "solve",
+                          n_null=inverse.null_part.shape[1])
 
 
 def _parameter_dofs(mesh: Mesh, dofmap: DofMap, interfaces, distorted, max_length_m,

@@ -52,6 +52,7 @@ from ..fem.dense import (
     SINGULAR_PIVOT_RATIO,
     SpdFactor,
     matmul,
+    to_single_inplace,
     spd_factor,
     spd_inverse_inplace,
 )
@@ -100,24 +101,39 @@ class RegularisedInverse:
     Attributes
     ----------
     ainv : ndarray, shape (n_j, n_j)
-        Symmetric [m/N].
+        Symmetric [m/N]; float64, or float32 when it only serves deflated PCG's preconditioner
+        and the fallback of its left-over sets (``single=True`` of :func:`regularised_inverse`):
+        the solutions are then those of a nearby ``A``, which the residual checks and the
+        iterative refinement of :func:`solve_batch` correct.
     u_p : csr_matrix, shape (n_p, n_j)
         Unit rows of the regularisation springs on J.
     k0 : float
         Their stiffness [N/m].
+    null_part : ndarray, shape (n_j, n_p)
+        ``A^-1 U_p^T`` formed in float64 [m/N]: its span holds the null space of ``S_JJ``
+        (if ``S_JJ v = 0`` then ``v = k_0 A^-1 U_p^T U_p v``).
     """
 
     ainv: np.ndarray
     u_p: sp.csr_matrix
     k0: float
+    null_part: np.ndarray | None = None
 
     @property
     def n(self) -> int:
         return int(self.ainv.shape[0])
 
+    def times(self, v: np.ndarray) -> np.ndarray:
+        """``A^-1 v`` for v of shape (n_j, q), float64 [m]."""
+        return matmul(self.ainv, v)
+
+    def block(self, rows: np.ndarray) -> np.ndarray:
+        """``A^-1[rows][:, rows]`` in float64, shape (len(rows), len(rows))."""
+        return np.asarray(self.ainv[np.ix_(rows, rows)], dtype=float)
+
 
 def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
-                        overwrite: bool = False) -> RegularisedInverse:
+                        overwrite: bool = False, single: bool = False) -> RegularisedInverse:
     """Form ``(S_JJ + k_0 U_p^T U_p)^-1`` with ``k_0`` the mean diagonal of ``S_JJ``.
 
     Parameters
@@ -129,6 +145,9 @@ def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
     overwrite : bool
         True: ``schur`` is overwritten by the inverse (no second n_j x n_j array; the caller
         must not use ``schur`` afterwards).
+    single : bool
+        Keep the inverse in float32 (half the memory and the memory traffic of its products;
+        docs/equivalence.md, "Products with the interface matrices").
 
     Raises
     ------
@@ -147,7 +166,11 @@ def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
     if not piv.min() > SINGULAR_PIVOT_RATIO * piv.max():
         raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
                          f"singular (pivot ratio {piv.min() / piv.max():.1e})")
-    return RegularisedInverse(ainv=out, u_p=sp.csr_matrix(u_p), k0=k0)
+    u_p = sp.csr_matrix(u_p)
+    null_part = np.asarray(u_p @ out).T  # A^-1 U_p^T, A^-1 symmetric
+    if single:
+        out = to_single_inplace(out)  # in the buffer of the inverse (ours or overwritable)
+    return RegularisedInverse(ainv=out, u_p=u_p, k0=k0, null_part=null_part)
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,7 +230,7 @@ def capacitance(inv: RegularisedInverse, u_rods: sp.csr_matrix, k_rods: np.ndarr
     # Only the rows and columns of A^-1 on the touched DOFs t enter: C = U_t A^-1_tt U_t^T.
     touched = np.unique(u.indices)
     if touched.size <= inv.n // 2:
-        g = inv.ainv[np.ix_(touched, touched)]
+        g = inv.block(touched)
         u_loc = sp.csr_matrix((u.data, np.searchsorted(touched, u.indices), u.indptr),
                               shape=(n_u, touched.size))
     else:
@@ -262,7 +285,7 @@ def _correction(inv: RegularisedInverse, caps: Sequence[Capacitance], z: np.ndar
     w = np.empty_like(z)
     for k, cap in enumerate(caps):
         w[:, k] = cap.u.T @ cap.solve(cap.u @ z[:, k])
-    return z - matmul(inv.ainv, w)
+    return z - inv.times(w)
 
 
 def solve_batch(
@@ -305,7 +328,7 @@ def solve_batch(
     if active.size == 0:
         return u, aux_all
     b_norm = np.linalg.norm(rhs, axis=0)
-    u[:, active] = _correction(inv, [caps[k] for k in active], matmul(inv.ainv, rhs[:, active]))
+    u[:, active] = _correction(inv, [caps[k] for k in active], inv.times(rhs[:, active]))
     for step in range(max_refinements + 1):
         r, aux = residual(u[:, active], active)
         if aux is not None and aux_all is None:
@@ -319,5 +342,5 @@ def solve_batch(
         if step == max_refinements:
             u[:, active] = np.nan
             break
-        u[:, active] += _correction(inv, [caps[k] for k in active], matmul(inv.ainv, r))
+        u[:, active] += _correction(inv, [caps[k] for k in active], inv.times(r))
     return u, aux_all

@@ -18,6 +18,8 @@ LAPACK calls work on the caller's buffer directly.
 from __future__ import annotations
 
 import ctypes
+import mmap
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -181,8 +183,23 @@ def _mirror_upper_to_lower(a: np.ndarray, block: int = 2048) -> None:
             a[jj, ii] = a[ii, jj].T
 
 
+#: Columns of the right-hand side from which :func:`symmetric_matmul` forms ``(b^T a)^T``
+#: instead of ``a b``: MKL's dgemm on a 25,232 x 25,232 matrix took 1.7-2.1 s for 14-50
+#: columns and 0.76-1.57 s the transposed way (0.6-1.0 s both for 8-12 columns), measured on
+#: the development machine (docs/equivalence.md, "Products with the interface matrices").
+TRANSPOSED_FROM = 12
+
+
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a @ b`` for dense float64 matrices (m, k) x (k, q); MKL's dgemm for large ``a``."""
+    """``a @ b`` for dense matrices (m, k) x (k, q); MKL's dgemm for large float64 ``a``.
+
+    A float32 ``a`` (a single-precision copy, :func:`single_copy`) multiplies ``b`` rounded to
+    float32 and returns float64: half the memory traffic of the float64 product, which is what
+    limits a product with few columns (numpy's sgemm: 0.47 s for 20 columns at order 25,232,
+    against 1.9 s for MKL's dgemm in float64).
+    """
+    if a.dtype == np.float32:
+        return (a @ np.asarray(b, dtype=np.float32)).astype(float)
     if not (a.ndim == 2 and b.ndim == 2 and _use_mkl(max(a.shape))):
         return a @ b
     a = np.ascontiguousarray(a, dtype=float)
@@ -200,3 +217,87 @@ def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                            ctypes.c_int(k), d(1.0), _ptr(a), ctypes.c_int(k), _ptr(b),
                            ctypes.c_int(q), d(0.0), _ptr(c), ctypes.c_int(q))
     return c
+
+
+def symmetric_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` for a symmetric float64 ``a`` (n, n) and ``b`` (n, q); from
+    :data:`TRANSPOSED_FROM` columns on, as ``(b^T a)^T`` with MKL (the faster kernel there)."""
+    if not (b.ndim == 2 and b.shape[1] >= TRANSPOSED_FROM and a.dtype == np.float64
+            and _use_mkl(a.shape[0])):
+        return matmul(a, b)
+    a = np.ascontiguousarray(a)
+    n = a.shape[0]
+    if a.shape != (n, n) or b.shape[0] != n:
+        raise ValueError(f"symmetric_matmul: shapes {a.shape} and {b.shape} do not match")
+    bt = np.ascontiguousarray(b.T, dtype=float)
+    q = bt.shape[0]
+    ct = np.empty((q, n))
+    row_major, no_trans = 101, 111
+    d = ctypes.c_double
+    _mkl().cblas_dgemm(ctypes.c_int(row_major), ctypes.c_int(no_trans), ctypes.c_int(no_trans),
+                       ctypes.c_int(q), ctypes.c_int(n), ctypes.c_int(n), d(1.0), _ptr(bt),
+                       ctypes.c_int(n), _ptr(a), ctypes.c_int(n), d(0.0), _ptr(ct),
+                       ctypes.c_int(n))
+    return ct.T
+
+
+def single_copy(a: np.ndarray, block: int = 2048) -> np.ndarray:
+    """float32 copy of ``a`` (n, k), converted by blocks of rows (no float64 temporary)."""
+    out = np.empty(a.shape, dtype=np.float32)
+    for i in range(0, a.shape[0], block):
+        out[i: i + block] = a[i: i + block]
+    return out
+
+
+_MADV_DONTNEED = 4  # Linux <sys/mman.h>
+
+
+def _madvise():
+    """libc's ``madvise`` on Linux, else None."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).madvise
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = (ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int)
+    fn.restype = ctypes.c_int
+    return fn
+
+
+def to_single_inplace(a: np.ndarray, block: int = 256) -> np.ndarray:
+    """``a`` (n, k) in float32, in the first half of ``a``'s own buffer; ``a`` is destroyed.
+
+    Converting into a new array would hold the float64 and the float32 copies at once (7.6 GB
+    at the paper interface, order 25,232: the peak of the identification's set-up). Here the
+    rows are converted in increasing order into the first half of the buffer (a block whose
+    target overlaps its own source goes through a copy), and on Linux the pages of the second
+    half are returned to the system (``madvise(MADV_DONTNEED)``), so the resident memory drops
+    to that of the float32 array. Elsewhere the second half stays allocated.
+
+    Parameters
+    ----------
+    a : ndarray, shape (n, k), float64, C-contiguous, owning its data
+
+    Returns
+    -------
+    ndarray, shape (n, k), float32: a view into ``a``'s buffer (keeps it alive)
+    """
+    if a.dtype != np.float64 or not a.flags.c_contiguous or a.base is not None:
+        return single_copy(a)
+    n, k = a.shape
+    flat = a.reshape(-1)
+    out = flat.view(np.float32)[: n * k].reshape(n, k)
+    for r0 in range(0, n, block):
+        r1 = min(r0 + block, n)
+        src = a[r0:r1]
+        out[r0:r1] = src.copy() if r1 > 2 * r0 else src
+    madvise = _madvise()
+    if madvise is not None:
+        page = mmap.PAGESIZE
+        start = a.ctypes.data + 4 * n * k
+        first = -(-start // page) * page
+        end = (a.ctypes.data + 8 * n * k) // page * page
+        if end > first:
+            madvise(first, end - first, _MADV_DONTNEED)  # on failure the pages stay: no harm
+    return out

@@ -3,12 +3,14 @@ solutions."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
 from ..fem.assembly import assemble
+from ..fem.constraints import LinearConstraints, Prescribed
 from ..fem.dofs import DofMap, build_dof_map
 from ..fem.modal import ModalSolution
 from ..geometry.model import WingModel
@@ -101,12 +103,62 @@ def build_reference_model(
     return with_matrices(layout, *assemble(model.mesh, layout.dofmap))
 
 
+def loaded_static(k: sp.spmatrix, f: np.ndarray, dofmap: DofMap,
+                  couplings: Sequence[MortarCoupling], prescribed: Sequence[Prescribed],
+                  constraints: Sequence[LinearConstraints], *, nodes_m: np.ndarray | None,
+                  **options) -> ContactSolution:
+    """The static contact solution of any model (docs/contact.md): hard frictionless contact on
+    ``couplings``, the augmentation of the condensed solve spread over ``nodes_m``.
+
+    Parameters
+    ----------
+    k : sparse matrix, shape (n_dofs, n_dofs)
+        Stiffness without contact [N/m].
+    f : ndarray, shape (n_dofs,)
+        Load [N, N m].
+    dofmap : DofMap
+    couplings : sequence of MortarCoupling
+    prescribed, constraints : sequences of Prescribed and LinearConstraints
+        The model's supports.
+    nodes_m : ndarray, shape (n_nodes, 3), or None
+        Node coordinates [m] (None: every contact row augmented).
+    options : passed to :func:`telewing.contact.solve.solve_contact`
+    """
+    return solve_contact(k, f, dofmap, list(couplings), prescribed, constraints,
+                         nodes_m=nodes_m, **options)
+
+
+def linearised_modes(k: sp.spmatrix, m: sp.spmatrix, dofmap: DofMap,
+                     couplings: Sequence[MortarCoupling], n_modes: int,
+                     prescribed: Sequence[Prescribed], constraints: Sequence[LinearConstraints],
+                     base_state: ContactSolution | None = None, **options) -> ModalSolution:
+    """Modes of any contact model linearised about a loaded ``base_state`` (its closed points
+    tied along the normal, docs/contact.md "Modes") or, with ``base_state=None``, the touching
+    state.
+
+    Parameters
+    ----------
+    k, m : sparse matrices, shape (n_dofs, n_dofs)
+        Stiffness [N/m] and mass [kg] without contact.
+    dofmap : DofMap
+    couplings : sequence of MortarCoupling
+        In the order of ``base_state.interfaces``.
+    n_modes : int
+    prescribed, constraints : the model's supports
+    base_state : ContactSolution, optional
+    options : passed to :func:`telewing.fem.modal.solve_modes`
+    """
+    closed = None if base_state is None else [s.closed for s in base_state.interfaces]
+    return contact_modes(k, m, dofmap, list(couplings), n_modes, prescribed, constraints,
+                         closed=closed, **options)
+
+
 def reference_static(
     ref: ReferenceModel, pressure_pa: float = 1.0, **options
 ) -> ContactSolution:
     """The static reference case: uniform pressure on the lower skin with hard contact."""
     options.setdefault("nodes_m", ref.model.mesh.nodes_m)
-    return solve_contact(ref.k, ref.lower_skin_pressure(pressure_pa), ref.dofmap,
+    return loaded_static(ref.k, ref.lower_skin_pressure(pressure_pa), ref.dofmap,
                          list(ref.couplings.values()), ref.supports.prescribed,
                          ref.supports.constraints, **options)
 
@@ -116,7 +168,6 @@ def reference_modes(
 ) -> ModalSolution:
     """Modes linearised about a loaded ``base_state`` (the method's default, docs/method.md §3:
     pass the static reference solution) or, with ``base_state=None``, the touching state."""
-    closed = None if base_state is None else [s.closed for s in base_state.interfaces]
-    return contact_modes(ref.k, ref.m, ref.dofmap, list(ref.couplings.values()), n_modes,
-                         ref.supports.prescribed, ref.supports.constraints, closed=closed,
-                         **options)
+    return linearised_modes(ref.k, ref.m, ref.dofmap, list(ref.couplings.values()), n_modes,
+                            ref.supports.prescribed, ref.supports.constraints, base_state,
+                            **options)

@@ -29,10 +29,15 @@ Static
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+
+from ..fem.dofs import DofMap
+from ..fem.modal import ModalSolution
+from ..modal.classes import ModeClasses
+from .fitness import DEFAULT_MEASURE, MEASURES, all_criteria, focus_dofs
 
 #: Allowed normalisations of :func:`static_error_map`.
 NORMALISATIONS = ("focus_max", "magnitude_focus_max", "local")
@@ -220,3 +225,182 @@ def static_error_map(u_ref: np.ndarray, u_eq: np.ndarray,
     return StaticErrorMap(error=err, normalisation=normalisation,
                           max_abs_error=float(abs(err[k])), node_of_max=k,
                           reference_max_m=ref_max)
+
+
+@dataclass(frozen=True, eq=False)
+class Correlation:
+    """Static and modal correlation of the equivalent model with the reference (docs/method.md §6).
+
+    Attributes
+    ----------
+    focus_nodes : int ndarray, shape (n_focus,)
+    u_reference, u_equivalent : ndarray, shape (n_dofs,)
+        Static solutions [m, rad].
+    fitness : float
+        The identification's criterion (``criterion``) of the two static responses on the
+        focus nodes.
+    static : StaticErrorMap
+        Error per focus node (normalisation in ``static.normalisation``) and its maximum.
+    modal : ModalCorrelation
+        MAC (n_modes x n_modes), pairing, paired frequencies and relative errors.
+    reference_hz, equivalent_hz : ndarray, shape (n_modes,)
+        Frequencies of the compared modes of each model [Hz], ascending (the rows and the
+        columns of ``modal.mac``).
+    reference_mode_index, equivalent_mode_index : int ndarray, shape (n_modes,)
+        Which modes were compared: 0-based indices into each model's full mode list, ascending
+        (``modal.pairing`` indexes these subsets). ``arange(n_modes)`` without mode classes;
+        the first ``n_modes`` out-of-plane wing modes with them.
+    reference_classes, equivalent_classes : tuple of str
+        Class of each compared mode (:data:`telewing.modal.classes.MODE_CLASSES`), empty when
+        that model's classes were not given.
+    selection : {"first", "out-of-plane"}
+        How the compared modes were chosen.
+    criterion : str
+        Name of the criterion in ``fitness`` (:data:`telewing.equivalence.fitness.MEASURES`).
+    criteria : dict of str to float
+        The value of every criterion of ``MEASURES`` for the same two responses.
+    """
+
+    focus_nodes: np.ndarray
+    u_reference: np.ndarray
+    u_equivalent: np.ndarray
+    fitness: float
+    static: StaticErrorMap
+    modal: ModalCorrelation
+    reference_hz: np.ndarray
+    equivalent_hz: np.ndarray
+    reference_mode_index: np.ndarray
+    equivalent_mode_index: np.ndarray
+    reference_classes: tuple[str, ...] = ()
+    equivalent_classes: tuple[str, ...] = ()
+    selection: str = "first"
+    criterion: str = DEFAULT_MEASURE
+    criteria: dict = field(default_factory=dict)
+
+    def pairs(self) -> list[dict]:
+        """One record per pair of modes, ascending in the reference mode: ``reference_mode``,
+        ``equivalent_mode`` (numbers from 1 in each model's full mode list), their classes
+        (None when not known), frequencies [Hz], relative frequency error and MAC."""
+        pr, mc = self.modal.pairing, self.modal
+        out = []
+        for k, (i, j) in enumerate(zip(pr.reference_modes, pr.equivalent_modes, strict=True)):
+            out.append({
+                "reference_mode": int(self.reference_mode_index[i]) + 1,
+                "equivalent_mode": int(self.equivalent_mode_index[j]) + 1,
+                "reference_class": self.reference_classes[i] if self.reference_classes
+                else None,
+                "equivalent_class": self.equivalent_classes[j] if self.equivalent_classes
+                else None,
+                "reference_hz": float(mc.reference_hz[k]),
+                "equivalent_hz": float(mc.equivalent_hz[k]),
+                "relative_error": float(mc.relative_error[k]),
+                "mac": float(pr.paired_mac[k]),
+            })
+        return out
+
+    def summary(self) -> dict[str, float]:
+        """Headline figures (percent where named so): ``fitness`` is the identification's
+        criterion, ``fitness_<name>`` every criterion."""
+        return {
+            "fitness": self.fitness,
+            **{f"fitness_{k}": v for k, v in self.criteria.items()},
+            "max_static_error_percent": 100.0 * self.static.max_abs_error,
+            "max_abs_frequency_error_percent": 100.0 * self.modal.max_abs_relative_error,
+            "min_paired_mac": self.modal.pairing.min_paired_mac,
+            "max_off_pair_mac": self.modal.pairing.max_off_pair_mac,
+        }
+
+
+def correlate_responses(
+    dofmap: DofMap,
+    focus_nodes: np.ndarray,
+    u_ref: np.ndarray,
+    u_eq: np.ndarray,
+    ref_modes: ModalSolution,
+    modes: ModalSolution,
+    n_modes: int,
+    *,
+    normalisation: str = "focus_max",
+    ref_classes: ModeClasses | None = None,
+    eq_classes: ModeClasses | None = None,
+    measure: str = DEFAULT_MEASURE,
+) -> Correlation:
+    """Correlate two models on one DOF map, statically and modally (docs/method.md §6).
+
+    Parameters
+    ----------
+    dofmap : DofMap
+        Of both models (the rods connect existing nodes).
+    focus_nodes : int ndarray, shape (n_focus,)
+        Nodes of the static comparison.
+    u_ref, u_eq : ndarray, shape (n_dofs,)
+        Static solutions of the reference and the equivalent model [m, rad].
+    ref_modes, modes : ModalSolution
+        Mass-normalised modes of the reference (at least ``n_modes``) and of the equivalent
+        model.
+    n_modes : int
+        Modes compared: the first ``n_modes`` of each, or with both ``ref_classes`` and
+        ``eq_classes`` the first ``n_modes`` out-of-plane modes (bending, torsion) of each.
+    normalisation : str
+        One of :data:`NORMALISATIONS` (default ``"focus_max"``).
+    ref_classes, eq_classes : ModeClasses, optional
+        Classes of every mode of ``ref_modes`` and ``modes`` (:mod:`telewing.modal.classes`).
+    measure : str
+        The criterion reported as ``fitness``.
+
+    Returns
+    -------
+    Correlation
+
+    Raises
+    ------
+    ValueError
+        If a model has fewer than ``n_modes`` modes (out-of-plane modes with classes), or the
+        classes do not match the modes.
+    """
+    if normalisation not in NORMALISATIONS:
+        raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
+    if ref_modes.n_modes < n_modes:
+        raise ValueError(f"correlate: {n_modes} modes asked, the reference has "
+                         f"{ref_modes.n_modes}")
+    focus = np.asarray(focus_nodes, dtype=np.int64)
+    out = focus_dofs(dofmap, focus)
+    u_ref = np.asarray(u_ref, dtype=float)
+    u_eq = np.asarray(u_eq, dtype=float)
+    static = static_error_map(u_ref[out], u_eq[out], normalisation)
+    if measure not in MEASURES:
+        raise ValueError(f"correlate: measure must be one of {sorted(MEASURES)}, got {measure!r}")
+    criteria = all_criteria(u_ref[out], u_eq[out])
+    if modes.n_modes < n_modes:
+        raise ValueError(f"correlate: only {modes.n_modes} equivalent modes converged")
+    for name, c, m in (("ref_classes", ref_classes, ref_modes), ("eq_classes", eq_classes, modes)):
+        if c is not None and len(c.classes) != m.n_modes:
+            raise ValueError(f"correlate: {name} has {len(c.classes)} modes, the modes "
+                             f"{m.n_modes}")
+    if ref_classes is not None and eq_classes is not None:
+        selection = "out-of-plane"
+        i_ref, i_eq = ref_classes.out_of_plane[:n_modes], eq_classes.out_of_plane[:n_modes]
+        for model, idx, total in (("reference", i_ref, ref_modes.n_modes),
+                                  ("equivalent", i_eq, modes.n_modes)):
+            if idx.size < n_modes:
+                raise ValueError(f"correlate: {n_modes} out-of-plane wing modes asked, the "
+                                 f"{model} model has {idx.size} among its {total} modes "
+                                 "(compute more modes)")
+    else:
+        selection = "first"
+        i_ref = i_eq = np.arange(n_modes)
+    common = dofmap.dofs(np.arange(dofmap.index.shape[0]), (0, 1, 2))
+    modal = correlate_modes(ref_modes.frequencies_hz[i_ref], ref_modes.phi[np.ix_(common, i_ref)],
+                            modes.frequencies_hz[i_eq], modes.phi[np.ix_(common, i_eq)])
+    return Correlation(focus_nodes=focus, u_reference=u_ref, u_equivalent=u_eq,
+                       fitness=criteria[measure], criterion=measure, criteria=criteria,
+                       static=static, modal=modal,
+                       reference_hz=ref_modes.frequencies_hz[i_ref].copy(),
+                       equivalent_hz=modes.frequencies_hz[i_eq].copy(),
+                       reference_mode_index=np.array(i_ref, dtype=np.int64),
+                       equivalent_mode_index=np.array(i_eq, dtype=np.int64),
+                       reference_classes=() if ref_classes is None else
+                       tuple(ref_classes.classes[i] for i in i_ref),
+                       equivalent_classes=() if eq_classes is None else
+                       tuple(eq_classes.classes[i] for i in i_eq),
+                       selection=selection)

@@ -54,8 +54,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from ..fem.assembly import scatter
+from ..fem.dofs import DofMap
+from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
 from ..fem.faces import closest_faces
 from ..fem.materials import IsotropicMaterial
 from ..fem.mesh import ElementBlock, Mesh
@@ -461,3 +465,31 @@ def equivalent_model(
                                     density_kgm3=density_kgm3,
                                     name=f"rods_{itf.name or k}"))
     return RodModel(Mesh(nodes, tuple(blocks), dict(mesh.node_sets)), rod_sets, parameters)
+
+
+def rod_stiffness(nodes_m: np.ndarray, rod_sets: Sequence[RodSet], dofmap: DofMap,
+                  youngs_modulus_pa: float, area_m2: float = DEFAULT_AREA_M2) -> sp.csr_matrix:
+    """Global stiffness of the rods of ``rod_sets`` on the coordinates ``nodes_m``
+    (docs/method.md §4 kernel), shape (n_dofs, n_dofs) [N/m].
+
+    Parameters
+    ----------
+    nodes_m : ndarray, shape (n_nodes, 3)
+        Coordinates the rods are built on (the moved nodes shifted by h) [m].
+    rod_sets : sequence of RodSet
+    dofmap : DofMap
+        The contact model's DOF map (the rods connect its nodes).
+    youngs_modulus_pa : float
+        E [Pa].
+    area_m2 : float
+        Rod area A [m^2].
+    """
+    material = IsotropicMaterial(youngs_modulus_pa, 0.0, 0.0, "rods")
+    edofs, mats = [], []
+    for rs in rod_sets:
+        if rs.n_rods:
+            k, _ = rod_stiffness_mass(nodes_m[rs.node_pairs], np.full(rs.n_rods, area_m2),
+                                      material)
+            edofs.append(dofmap.element_dofs(rs.node_pairs, 3))
+            mats.append(k)
+    return scatter(dofmap.n_dofs, edofs, mats)

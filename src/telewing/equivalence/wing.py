@@ -48,9 +48,8 @@ modes.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -66,27 +65,25 @@ from ..contact.wing import (
     wing_couplings,
     wing_supports,
 )
-from ..fem.assembly import assemble, scatter
+from ..fem.assembly import assemble
 from ..fem.constraints import Reduction, build_reduction
 from ..fem.dofs import DofMap, build_dof_map
-from ..fem.elements.rod import stiffness_mass as rod_stiffness_mass
-from ..fem.materials import IsotropicMaterial
 from ..fem.mesh import Mesh
 from ..fem.modal import ModalSolution, solve_modes
 from ..fem.static import solve_static
 from ..geometry.model import WingModel
 from ..modal.classes import ModeClasses
-from .correlation import (
-    NORMALISATIONS,
-    ModalCorrelation,
-    StaticErrorMap,
-    correlate_modes,
-    static_error_map,
+from .correlation import Correlation, correlate_responses
+from .fitness import DEFAULT_MEASURE
+from .identify import IdentificationResult
+from .pso import SwarmState
+from .rod_fit import (
+    WING_SIDE_MOVES,
+    IdentificationSettings,
+    RodFitness,
+    prepare_rod_fitness,
+    run_identification,
 )
-from .fast import OUTPUTS, UPDATES, FastRodModel, prepare_fast_model
-from .fitness import DEFAULT_MEASURE, MEASURES, all_criteria, focus_dofs
-from .identify import IdentificationResult, ParameterBounds, identify
-from .pso import PSOSettings, SwarmState
 from .rods import (
     DEFAULT_AREA_M2,
     RodInterface,
@@ -96,11 +93,9 @@ from .rods import (
     equivalent_model,
     generate_rods,
     rod_interface,
+    rod_stiffness,
     shifted_nodes,
 )
-
-#: Forms of the wing-side move (module notes).
-WING_SIDE_MOVES = ("offset_rods", "surface_nodes")
 
 
 def wing_rod_interfaces(model: WingModel,
@@ -198,20 +193,6 @@ class EquivalentModel:
         return lower_skin_load(self.model, self.dofmap, pressure_pa)
 
 
-def _rod_stiffness(nodes_m: np.ndarray, rod_sets, dofmap: DofMap, youngs_modulus_pa: float,
-                   area_m2: float) -> sp.csr_matrix:
-    """Global stiffness of the rods on ``nodes_m`` (docs/method.md §4 kernel) [N/m]."""
-    material = IsotropicMaterial(youngs_modulus_pa, 0.0, 0.0, "rods")
-    edofs, mats = [], []
-    for rs in rod_sets:
-        if rs.n_rods:
-            k, _ = rod_stiffness_mass(nodes_m[rs.node_pairs], np.full(rs.n_rods, area_m2),
-                                      material)
-            edofs.append(dofmap.element_dofs(rs.node_pairs, 3))
-            mats.append(k)
-    return scatter(dofmap.n_dofs, edofs, mats)
-
-
 def build_equivalent_model(
     model: WingModel,
     params: RodParameters,
@@ -257,7 +238,7 @@ def build_equivalent_model(
     k = m = None
     if matrices:
         k, m = assemble(mesh, dofmap)
-        k = (k + _rod_stiffness(rod_nodes, rod_sets, dofmap, params.youngs_modulus_pa,
+        k = (k + rod_stiffness(rod_nodes, rod_sets, dofmap, params.youngs_modulus_pa,
                                 area_m2)).tocsr()
     couplings = wing_couplings(model, supports.slave_side)
     return EquivalentModel(
@@ -298,87 +279,12 @@ def equivalent_modes(eq: EquivalentModel, n_modes: int, **modal_options) -> Moda
 
 
 # --------------------------------------------------------------------------- identification
-@dataclass(frozen=True)
-class IdentificationSettings:
-    """Settings of the wing's rod-parameter identification (docs/method.md §5).
-
-    Attributes
-    ----------
-    pso : PSOSettings
-        Swarm (population, iterations, w, c1, c2, seed); default 50 x 50, seed 0.
-    bounds : ParameterBounds
-        Search box (E from 10 MPa to 1000 GPa on a log scale, h 0.05-1 mm, alpha 1-10).
-    area_m2 : float
-        Rod area A [m^2] (default 1 mm^2).
-    pressure_pa : float
-        Lower-skin pressure of the static case [Pa] (the reference's load).
-    wing_side_move : {"offset_rods", "surface_nodes"}
-    measure : {"relative_error", "cosine", "cosine_magnitude"}
-        Fitness criterion (:data:`telewing.equivalence.fitness.MEASURES`; default
-        :data:`~telewing.equivalence.fitness.DEFAULT_MEASURE`, chosen by measurement in
-        docs/equivalence.md; ``"cosine"`` is the article's).
-    update : {"woodbury", "schur"}
-        Per-evaluation solve of the fast path (:mod:`telewing.equivalence.fast`);
-        ``"woodbury"`` needs ``wing_side_move="offset_rods"``.
-    output : {"auto", "dense", "solve"}
-        Focus displacements of the fast path from a dense ``Q_oJ`` or by back-substitution
-        (``"auto"``: dense while ``Q_oJ`` fits 1 GiB; the paper mesh needs ``"solve"``).
-    """
-
-    pso: PSOSettings = field(default_factory=PSOSettings)
-    bounds: ParameterBounds = field(default_factory=ParameterBounds)
-    area_m2: float = DEFAULT_AREA_M2
-    pressure_pa: float = 1.0
-    wing_side_move: str = "offset_rods"
-    measure: str = DEFAULT_MEASURE
-    update: str = "woodbury"
-    output: str = "auto"
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.area_m2) and self.area_m2 > 0.0):
-            raise ValueError(f"area_m2 must be > 0, got {self.area_m2}")
-        if not (np.isfinite(self.pressure_pa) and self.pressure_pa != 0.0):
-            raise ValueError(f"pressure_pa must be finite and non-zero, got {self.pressure_pa}")
-        if self.wing_side_move not in WING_SIDE_MOVES:
-            raise ValueError(f"wing_side_move must be one of {WING_SIDE_MOVES}, "
-                             f"got {self.wing_side_move!r}")
-        if self.measure not in MEASURES:
-            raise ValueError(f"measure must be one of {sorted(MEASURES)}, got {self.measure!r}")
-        if self.update not in UPDATES:
-            raise ValueError(f"update must be one of {UPDATES}, got {self.update!r}")
-        if self.output not in OUTPUTS:
-            raise ValueError(f"output must be one of {OUTPUTS}, got {self.output!r}")
-        if self.update == "woodbury" and self.wing_side_move != "offset_rods":
-            raise ValueError('update="woodbury" needs wing_side_move="offset_rods"')
-
-
-@dataclass(frozen=True, eq=False)
-class WingFitness:
-    """Batch fitness of the wing's rod model against the reference focus response.
-
-    Call with parameters of shape (n, 3) (E [Pa], h [m], alpha [-]) -> F of shape (n,).
-
-    Attributes
-    ----------
-    fast : FastRodModel
-    u_exact_o : ndarray, shape (3 n_focus,)
-        Reference focus translations [m].
-    measure : str
-    setup_s : float
-        Wall time of the one-time set-up [s].
-    """
-
-    fast: FastRodModel
-    u_exact_o: np.ndarray
-    measure: str
-    setup_s: float
-
-    def __call__(self, params) -> np.ndarray:
-        return self.fast.fitness(params, self.u_exact_o, self.measure)
+#: The wing's fitness is the generic one (:mod:`telewing.equivalence.rod_fit`).
+WingFitness = RodFitness
 
 
 def prepare_wing_fitness(ref: ContactLayout, u_exact: np.ndarray,
-                         settings: IdentificationSettings | None = None) -> WingFitness:
+                         settings: IdentificationSettings | None = None) -> RodFitness:
     """One-time set-up of the fast fitness on the reference's mesh, supports and load.
 
     Parameters
@@ -393,21 +299,11 @@ def prepare_wing_fitness(ref: ContactLayout, u_exact: np.ndarray,
     WingFitness
     """
     settings = IdentificationSettings() if settings is None else settings
-    u_exact = np.asarray(u_exact, dtype=float)
-    if u_exact.shape != (ref.dofmap.n_dofs,):
-        raise ValueError(f"u_exact must have shape ({ref.dofmap.n_dofs},), got {u_exact.shape}")
-    t0 = time.perf_counter()
     interfaces = wing_rod_interfaces(ref.model, settings.wing_side_move)
-    out = focus_dofs(ref.dofmap, ref.model.mesh.node_sets["focus"])
-    b = settings.bounds
-    fast = prepare_fast_model(
-        ref.model.mesh, ref.dofmap, interfaces, ref.lower_skin_pressure(settings.pressure_pa),
-        out, ref.supports.prescribed, ref.supports.constraints, area_m2=settings.area_m2,
-        max_gap_m=b.gap_m[1], move_elements=settings.wing_side_move == "surface_nodes",
-        max_length_m=b.gap_m[1] * b.length_coefficient[1], update=settings.update,
-        output=settings.output,
-    )
-    return WingFitness(fast, u_exact[out], settings.measure, time.perf_counter() - t0)
+    return prepare_rod_fitness(ref.model.mesh, ref.dofmap, interfaces,
+                               ref.lower_skin_pressure(settings.pressure_pa),
+                               ref.model.mesh.node_sets["focus"], ref.supports.prescribed,
+                               ref.supports.constraints, u_exact, settings)
 
 
 def identify_wing(
@@ -450,106 +346,12 @@ def identify_wing(
     """
     settings = IdentificationSettings() if settings is None else settings
     fit = prepare_wing_fitness(ref, u_exact, settings) if fitness is None else fitness
-    t0 = time.perf_counter()
-    try:
-        result = identify(fit, settings.bounds, settings.pso, callback, start=start,
-                          on_state=on_state)
-    finally:
-        if fitness is None:  # prepared here: release its sparse factor (GBs at paper size) now
-            fit.fast.close()
-    swarm_s = time.perf_counter() - t0
-    n_eval = result.swarm.n_evaluations
-    timings = {"setup_s": fit.setup_s, "swarm_s": swarm_s,
-               "per_evaluation_s": swarm_s / max(n_eval, 1), "n_evaluations": float(n_eval),
-               "n_interface_dofs": float(fit.fast.n_interface_dofs)}
-    return replace(result, timings_s=timings)
+    # prepared here: release its sparse factor (GBs at paper size) after the run
+    return run_identification(fit, settings, callback, start=start, on_state=on_state,
+                              close=fitness is None)
 
 
 # --------------------------------------------------------------------------- correlation
-@dataclass(frozen=True, eq=False)
-class Correlation:
-    """Static and modal correlation of the equivalent model with the reference (docs/method.md §6).
-
-    Attributes
-    ----------
-    focus_nodes : int ndarray, shape (n_focus,)
-    u_reference, u_equivalent : ndarray, shape (n_dofs,)
-        Static solutions [m, rad].
-    fitness : float
-        The identification's criterion (``criterion``) of the two static responses on the
-        focus nodes.
-    static : StaticErrorMap
-        Error per focus node (normalisation in ``static.normalisation``) and its maximum.
-    modal : ModalCorrelation
-        MAC (n_modes x n_modes), pairing, paired frequencies and relative errors.
-    reference_hz, equivalent_hz : ndarray, shape (n_modes,)
-        Frequencies of the compared modes of each model [Hz], ascending (the rows and the
-        columns of ``modal.mac``).
-    reference_mode_index, equivalent_mode_index : int ndarray, shape (n_modes,)
-        Which modes were compared: 0-based indices into each model's full mode list, ascending
-        (``modal.pairing`` indexes these subsets). ``arange(n_modes)`` without mode classes;
-        the first ``n_modes`` out-of-plane wing modes with them.
-    reference_classes, equivalent_classes : tuple of str
-        Class of each compared mode (:data:`telewing.modal.classes.MODE_CLASSES`), empty when
-        that model's classes were not given.
-    selection : {"first", "out-of-plane"}
-        How the compared modes were chosen.
-    criterion : str
-        Name of the criterion in ``fitness`` (:data:`telewing.equivalence.fitness.MEASURES`).
-    criteria : dict of str to float
-        The value of every criterion of ``MEASURES`` for the same two responses.
-    """
-
-    focus_nodes: np.ndarray
-    u_reference: np.ndarray
-    u_equivalent: np.ndarray
-    fitness: float
-    static: StaticErrorMap
-    modal: ModalCorrelation
-    reference_hz: np.ndarray
-    equivalent_hz: np.ndarray
-    reference_mode_index: np.ndarray
-    equivalent_mode_index: np.ndarray
-    reference_classes: tuple[str, ...] = ()
-    equivalent_classes: tuple[str, ...] = ()
-    selection: str = "first"
-    criterion: str = DEFAULT_MEASURE
-    criteria: dict = field(default_factory=dict)
-
-    def pairs(self) -> list[dict]:
-        """One record per pair of modes, ascending in the reference mode: ``reference_mode``,
-        ``equivalent_mode`` (numbers from 1 in each model's full mode list), their classes
-        (None when not known), frequencies [Hz], relative frequency error and MAC."""
-        pr, mc = self.modal.pairing, self.modal
-        out = []
-        for k, (i, j) in enumerate(zip(pr.reference_modes, pr.equivalent_modes, strict=True)):
-            out.append({
-                "reference_mode": int(self.reference_mode_index[i]) + 1,
-                "equivalent_mode": int(self.equivalent_mode_index[j]) + 1,
-                "reference_class": self.reference_classes[i] if self.reference_classes
-                else None,
-                "equivalent_class": self.equivalent_classes[j] if self.equivalent_classes
-                else None,
-                "reference_hz": float(mc.reference_hz[k]),
-                "equivalent_hz": float(mc.equivalent_hz[k]),
-                "relative_error": float(mc.relative_error[k]),
-                "mac": float(pr.paired_mac[k]),
-            })
-        return out
-
-    def summary(self) -> dict[str, float]:
-        """Headline figures (percent where named so): ``fitness`` is the identification's
-        criterion, ``fitness_<name>`` every criterion."""
-        return {
-            "fitness": self.fitness,
-            **{f"fitness_{k}": v for k, v in self.criteria.items()},
-            "max_static_error_percent": 100.0 * self.static.max_abs_error,
-            "max_abs_frequency_error_percent": 100.0 * self.modal.max_abs_relative_error,
-            "min_paired_mac": self.modal.pairing.min_paired_mac,
-            "max_off_pair_mac": self.modal.pairing.max_off_pair_mac,
-        }
-
-
 def correlate(
     ref: ContactLayout,
     u_exact: np.ndarray,
@@ -604,54 +406,13 @@ def correlate(
         If a model has fewer than ``n_modes`` modes (out-of-plane wing modes with classes), or
         the classes do not match the modes.
     """
-    if normalisation not in NORMALISATIONS:
-        raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
     if eq.dofmap.n_dofs != ref.dofmap.n_dofs:
         raise ValueError("correlate: the equivalent and reference models differ in DOFs")
-    if ref_modes.n_modes < n_modes:
-        raise ValueError(f"correlate: {n_modes} modes asked, the reference has "
-                         f"{ref_modes.n_modes}")
     focus = ref.model.mesh.node_sets["focus"]
-    out = focus_dofs(ref.dofmap, focus)
     u_eq = equivalent_static(eq, pressure_pa)
-    u_ref = np.asarray(u_exact, dtype=float)
-    static = static_error_map(u_ref[out], u_eq[out], normalisation)
-    if measure not in MEASURES:
-        raise ValueError(f"correlate: measure must be one of {sorted(MEASURES)}, got {measure!r}")
-    criteria = all_criteria(u_ref[out], u_eq[out])
     if eq_modes is None and eq_classes is not None:
         raise ValueError("correlate: eq_classes given without the eq_modes they classify")
     modes = equivalent_modes(eq, n_modes) if eq_modes is None else eq_modes
-    if modes.n_modes < n_modes:
-        raise ValueError(f"correlate: only {modes.n_modes} equivalent modes converged")
-    for name, c, m in (("ref_classes", ref_classes, ref_modes), ("eq_classes", eq_classes, modes)):
-        if c is not None and len(c.classes) != m.n_modes:
-            raise ValueError(f"correlate: {name} has {len(c.classes)} modes, the modes "
-                             f"{m.n_modes}")
-    if ref_classes is not None and eq_classes is not None:
-        selection = "out-of-plane"
-        i_ref, i_eq = ref_classes.out_of_plane[:n_modes], eq_classes.out_of_plane[:n_modes]
-        for model, idx, total in (("reference", i_ref, ref_modes.n_modes),
-                                  ("equivalent", i_eq, modes.n_modes)):
-            if idx.size < n_modes:
-                raise ValueError(f"correlate: {n_modes} out-of-plane wing modes asked, the "
-                                 f"{model} model has {idx.size} among its {total} modes "
-                                 "(compute more modes)")
-    else:
-        selection = "first"
-        i_ref = i_eq = np.arange(n_modes)
-    common = ref.dofmap.dofs(np.arange(ref.dofmap.index.shape[0]), (0, 1, 2))
-    modal = correlate_modes(ref_modes.frequencies_hz[i_ref], ref_modes.phi[np.ix_(common, i_ref)],
-                            modes.frequencies_hz[i_eq], modes.phi[np.ix_(common, i_eq)])
-    return Correlation(focus_nodes=focus, u_reference=u_ref, u_equivalent=u_eq,
-                       fitness=criteria[measure], criterion=measure, criteria=criteria,
-                       static=static, modal=modal,
-                       reference_hz=ref_modes.frequencies_hz[i_ref].copy(),
-                       equivalent_hz=modes.frequencies_hz[i_eq].copy(),
-                       reference_mode_index=np.array(i_ref, dtype=np.int64),
-                       equivalent_mode_index=np.array(i_eq, dtype=np.int64),
-                       reference_classes=() if ref_classes is None else
-                       tuple(ref_classes.classes[i] for i in i_ref),
-                       equivalent_classes=() if eq_classes is None else
-                       tuple(eq_classes.classes[i] for i in i_eq),
-                       selection=selection)
+    return correlate_responses(ref.dofmap, focus, u_exact, u_eq, ref_modes, modes, n_modes,
+                               normalisation=normalisation, ref_classes=ref_classes,
+                               eq_classes=eq_classes, measure=measure)

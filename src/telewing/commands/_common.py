@@ -3,9 +3,13 @@ that command-line flags describe."""
 
 from __future__ import annotations
 
+import os
 import sys
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
+
+from ..config import ConfigError
 
 
 def fail(prog: str, message: str) -> int:
@@ -45,7 +49,7 @@ def config_from_flags(flags: Mapping[str, tuple[str, str, object]]):
     ValueError
         The configuration's message, prefixed with the flag whose setting it names.
     """
-    from ..config import ConfigError, config_from_dict
+    from ..config import config_from_dict
 
     data: dict[str, dict] = {}
     for table, key, value in flags.values():
@@ -56,3 +60,50 @@ def config_from_flags(flags: Mapping[str, tuple[str, str, object]]):
         text = str(exc)
         named = [flag for flag, (table, key, _) in flags.items() if f"[{table}] {key}" in text]
         raise ValueError(f"{named[0]}: {text}" if named else text) from None
+
+
+def check_writable(folder: Path) -> None:
+    """Create the run folder and check that a file can be written in it.
+
+    Raises
+    ------
+    ConfigError
+        Naming the folder and the reason; a folder this call created is removed again.
+    """
+    created = []
+    try:
+        for parent in reversed([folder, *folder.parents]):
+            if not parent.exists():
+                parent.mkdir()
+                created.append(parent)
+        if not folder.is_dir():
+            raise NotADirectoryError(f"{folder} is not a folder")
+        fd, probe = tempfile.mkstemp(prefix=".telewing-probe.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        for path in reversed(created):
+            try:
+                path.rmdir()
+            except OSError:
+                pass
+        raise ConfigError(f"--out {folder}: the output folder cannot be written: "
+                          f"{exc.strerror or exc}") from None
+
+
+def check_run_folder(folder: Path, force: bool = False) -> None:
+    """Refuse a folder that is not a telewing run folder
+    (:func:`telewing.study.outputs.is_run_folder`) unless ``force``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the folder and ``--force``.
+    """
+    from ..study.outputs import MANIFEST, is_run_folder
+
+    if force or not folder.is_dir() or is_run_folder(folder):
+        return
+    raise ConfigError(f"--out {folder} is not a telewing run folder (it holds other files and "
+                      f"no {MANIFEST} or cache/): choose a new or empty folder, or use --force "
+                      f"to write into it anyway")

@@ -20,12 +20,11 @@ import json
 import os
 import shlex
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 from ..config import Config, ConfigError, load_config
-from ._common import fail
+from ._common import check_run_folder, check_writable, fail
 
 PROG = "telewing run"
 
@@ -64,53 +63,6 @@ def register(subparsers) -> None:
 
 def _fail(message: str) -> int:
     return fail(PROG, message)
-
-
-def check_writable(folder: Path) -> None:
-    """Create the run folder and check that a file can be written in it.
-
-    Raises
-    ------
-    ConfigError
-        Naming the folder and the reason; a folder this call created is removed again.
-    """
-    created = []
-    try:
-        for parent in reversed([folder, *folder.parents]):
-            if not parent.exists():
-                parent.mkdir()
-                created.append(parent)
-        if not folder.is_dir():
-            raise NotADirectoryError(f"{folder} is not a folder")
-        fd, probe = tempfile.mkstemp(prefix=".telewing-probe.", dir=folder)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        for path in reversed(created):
-            try:
-                path.rmdir()
-            except OSError:
-                pass
-        raise ConfigError(f"--out {folder}: the output folder cannot be written: "
-                          f"{exc.strerror or exc}") from None
-
-
-def check_run_folder(folder: Path, force: bool = False) -> None:
-    """Refuse a folder that is not a telewing run folder
-    (:func:`telewing.study.outputs.is_run_folder`) unless ``force``.
-
-    Raises
-    ------
-    ConfigError
-        Naming the folder and ``--force``.
-    """
-    from ..study.outputs import MANIFEST, is_run_folder
-
-    if force or not folder.is_dir() or is_run_folder(folder):
-        return
-    raise ConfigError(f"--out {folder} is not a telewing run folder (it holds other files and "
-                      f"no {MANIFEST} or cache/): choose a new or empty folder, or use --force "
-                      f"to write into it anyway")
 
 
 def check_scheduler(address: str, timeout: float = 10.0) -> None:
@@ -200,6 +152,11 @@ def table_text(rows: list[dict]) -> str:
 
 
 def run(args) -> int:
+    if args.config is not None:
+        from .run_structure import has_model_table, run_structure
+
+        if has_model_table(args.config):
+            return run_structure(args)
     try:
         config = Config() if args.config is None else load_config(args.config)
         workers = default_workers() if args.workers is None else args.workers

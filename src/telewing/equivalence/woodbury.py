@@ -52,9 +52,9 @@ from ..fem.dense import (
     SINGULAR_PIVOT_RATIO,
     SpdFactor,
     matmul,
-    to_single_inplace,
     spd_factor,
     spd_inverse_inplace,
+    to_single_inplace,
 )
 
 try:  # optional: small dense factorizations are far faster on one BLAS thread

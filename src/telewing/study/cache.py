@@ -29,7 +29,7 @@ import math
 import pickle
 from collections.abc import Callable, Mapping
 from enum import Enum
-from pathlib import Path
+from pathlib import Path, PurePath
 from types import MappingProxyType
 
 import numpy as np
@@ -44,7 +44,7 @@ def canonical(value):
     """A JSON-ready canonical form of settings (dataclasses, mappings, sequences, arrays).
 
     Floats are written with ``repr`` (exact round trip); arrays by shape, dtype and SHA-256 of
-    their bytes.
+    their bytes; paths by name (a key that must follow a file's contents hashes its bytes).
     """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {"__type__": type(value).__name__,
@@ -60,6 +60,8 @@ def canonical(value):
                 "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
     if isinstance(value, Enum):
         return value.value
+    if isinstance(value, PurePath):  # by name, not content: a file's key must hash its bytes
+        return {"__path__": value.as_posix()}
     if isinstance(value, bool | int | str) or value is None:
         return value
     if isinstance(value, float | np.floating):

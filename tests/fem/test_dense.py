@@ -113,6 +113,9 @@ def test_single_precision_in_place_keeps_the_values_and_releases_half_the_buffer
     assert out.base is None or out.base is not base
 
 
+# Linux only: the resident size is read from /proc/self/statm, and to_single_inplace returns
+# the pages with madvise only on Linux (elsewhere the second half stays allocated, by design);
+# the values themselves are checked on every platform by the test above.
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc/self/statm is Linux's")
 def test_single_precision_in_place_returns_the_second_half_to_the_system():
     def resident_bytes():

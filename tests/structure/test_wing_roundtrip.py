@@ -46,7 +46,10 @@ from telewing.study.flutter_stage import flutter_point
 pytestmark = [pytest.mark.optional("pynastran"), pytest.mark.slow]
 
 N_MODES = 10
-SWARM = PSOSettings(n_particles=6, n_iterations=3, seed=0)
+# large enough that the best point is not the box corner, which any path reaches (a 6 x 3 swarm
+# stopped there): with h and alpha inside the box, equal parameters test the fitness values
+# along the whole swarm (measured: E on its upper bound, h = 0.992 mm, alpha = 7.25)
+SWARM = PSOSettings(n_particles=20, n_iterations=10, seed=0)
 FLUTTER = FlutterConfig(n_modes=6, n_span_panels=20, n_chord_panels=8, speed_min_mps=600.0,
                         speed_max_mps=3000.0, n_speeds=25)
 ALTITUDE_M = 10000.0
@@ -135,6 +138,10 @@ def test_user_path_identifies_the_same_rods(both, references):
                                [a.youngs_modulus_pa, a.gap_m, a.length_coefficient],
                                rtol=1e-9)
     assert abs(mine.fitness - built_in.fitness) < 1e-9
+    box = IdentificationSettings().bounds
+    for value, (lo, hi) in ((a.gap_m, box.gap_m), (a.length_coefficient, box.length_coefficient)):
+        assert lo + 1e-3 * (hi - lo) < value < hi - 1e-3 * (hi - lo), a  # inside the box
+    assert np.all(np.diff(mine.history) >= 0.0) and mine.history[-1] > mine.history[0]
 
 
 def test_user_path_gives_the_same_flutter_point(both):

@@ -5,7 +5,14 @@ pyNastran (through :func:`~telewing.io.nastran.deck.import_pynastran`) splits th
 sections, follows INCLUDE statements and cuts each card into its fields (small, large and free
 field, continuations); it converts each field to an int, a float (``1.-3``, ``1.0D+3``), a
 string or None (blank). Everything after that — defaults, checks, units, meaning — is
-telewing's: no pyNastran card object is built.
+telewing's: no pyNastran card object is built. Why not pyNastran's cards (``BDF.read_bdf``
+with cross-referencing), measured on the coarse wing's deck (20,418 cards, 2026-12-17): it is
+no faster (0.67 s against 0.70 s for this reader, lexing included), it stops at the first card
+it cannot cross-reference (a GRID in an undefined system: ``KeyError``) where a user needs
+every problem of the deck in one report, and it accepts, as valid objects, what telewing's
+elements cannot represent (CTETRA, CQUAD4 with ZOFFS, PSHELL with a bending material of its
+own, GRID with CD): every field telewing reads would still have to be checked here, card by
+card, which is most of this code (docs/bulk_data.md, "Why telewing interprets the cards").
 """
 
 from __future__ import annotations

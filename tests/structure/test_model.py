@@ -73,8 +73,9 @@ def test_errors_name_the_set_or_part(parts):
                                                     moving_side="master"),))
     with pytest.raises(ValueError, match="the master side must belong to the moving part"):
         build_structure(bulk, wrong_side)
-    swept = replace(settings.aero, corners_m=np.array(
-        [[0, 0, 0], [0.2, 0, 0], [0.25, 0.3, 0], [0.05, 0.3, 0]], float))
-    s = build_structure(bulk, replace(settings, aero=swept))
-    with pytest.raises(ValueError, match="the planform must be a rectangle"):
+    # sweep and taper are allowed (tests/structure/test_planform.py); dihedral is not
+    tilted = replace(settings.aero, corners_m=np.array(
+        [[0, 0, 0], [0.2, 0, 0], [0.2, 0.3, 0.05], [0, 0.3, 0.05]], float))
+    s = build_structure(bulk, replace(settings, aero=tilted))
+    with pytest.raises(ValueError, match=r"corners_mm: .*one plane z = const \(dihedral"):
         planform_corners(s, 0.0)

@@ -1,10 +1,16 @@
 """The flutter of a user's structure at one morph position (docs/structure.md, docs/method.md §7).
 
-The aerodynamic surface is a rectangular planform in the XY plane (flow along +X; the panels
-flat, zero thickness and camber slopes, or with a NACA 4-digit section's slopes), given by four
-corner points or taken from the deck's CAERO5;
-with ``moves`` it travels with the first moving part. The modes enter through the flutter API
-for any modal model (docs/aero_flutter.md, "Flutter of any modal model"): a
+The aerodynamic surface is a trapezoidal planform in a plane Z = const with both chords along
+the flow +X (:class:`telewing.aero.panels.TrapezoidPlanform`: sweep and taper allowed, dihedral
+not), given by four corner points or taken from the deck's CAERO5 (its LSPAN strips too); with
+``moves`` it travels with the first moving part. Its panels
+(:func:`telewing.aero.panels.build_trapezoid_panels`) are flat, with zero thickness and camber
+slopes or a NACA 4-digit section's, streamwise and scaled with the local chord. Piston theory
+is applied strip-wise in the flow direction: each panel's pressure takes the spline's dw/dx
+along +X at the panel's area centroid, where its force acts; the Mach number is the free
+stream's (no sweep correction: piston theory's pressure is local and depends on the streamwise
+slope only; docs/structure.md, "[model.aero]"). The modes enter through the flutter API for
+any modal model (docs/aero_flutter.md, "Flutter of any modal model"): a
 :class:`telewing.flutter.ModalBasis` of the Z displacements at the spline points (the moving
 part's shell nodes over the planform, coincident (x, y) merged; the infinite plate spline of
 :func:`telewing.aero.gaf.piston_aerodynamics` carries them to the panels), the air state of
@@ -20,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..aero.flight import FlightCondition, flight_condition
-from ..aero.panels import AeroPanels, build_panels
+from ..aero.panels import PLANFORM_TOL_M, AeroPanels, TrapezoidPlanform, build_trapezoid_panels
 from ..aero.piston import PistonTheory
 from ..aero.spline import spread_subset
+from ..config import ConfigError
 from ..fem.modal import ModalSolution
 from ..flutter import (
     FlutterPoints,
@@ -34,10 +41,8 @@ from ..flutter import (
     merge_coincident_points,
     refine_flutter_points,
 )
+from ..io.nastran import AeroStrips
 from .model import StructureState, UserStructure
-
-#: Tolerance of the planform's rectangle checks and of "over the planform" [m].
-PLANFORM_TOL_M = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,65 +79,81 @@ def _flat(x_c):
     return z, z
 
 
-def planform_corners(structure: UserStructure, position_m: float) -> np.ndarray:
-    """The aerodynamic surface's corner points 1-4 at a morph position [m], shape (4, 3).
+def _deck_strips(structure: UserStructure) -> AeroStrips:
+    """The CAERO5 of ``[model.aero] use_deck`` (``caero_id``, or the deck's only one)."""
+    a = structure.settings.aero
+    strips = {s.eid: s for s in structure.bulk.aero}
+    if not strips or (a.caero_id is None and len(strips) > 1):
+        raise ValueError(f"[model.aero] use_deck: the deck has CAERO5 {sorted(strips)}; "
+                         f"name one with caero_id" if strips else
+                         "[model.aero] use_deck: the deck has no CAERO5")
+    eid = next(iter(strips)) if a.caero_id is None else a.caero_id
+    if eid not in strips:
+        raise ValueError(f"[model.aero] caero_id = {eid}: no such CAERO5 "
+                         f"(the deck has {sorted(strips)})")
+    return strips[eid]
+
+
+def aero_planform(structure: UserStructure, position_m: float) -> TrapezoidPlanform:
+    """The aerodynamic surface at a morph position (moved with the first moving part when
+    ``[model.aero] moves``).
 
     Raises
     ------
     ValueError
-        Without ``[model.aero]``, for a deck without the CAERO5 asked, or a planform that is not
-        a rectangle with its chord along X in a plane Z = const (sweep, taper, dihedral are not
-        supported).
+        Without ``[model.aero]``, for a deck without the CAERO5 asked; a
+        :class:`telewing.config.ConfigError` naming ``corners_mm`` or the CAERO5, the points and
+        the rule for a planform that is not a trapezoid with both chords along +X in a plane
+        Z = const (:func:`telewing.aero.panels.planform_problems`).
     """
     a = structure.settings.aero
     if a is None:
         raise ValueError("the structure has no [model.aero] surface")
     if a.use_deck:
-        strips = {s.eid: s for s in structure.bulk.aero}
-        if not strips or (a.caero_id is None and len(strips) > 1):
-            raise ValueError(f"[model.aero] use_deck: the deck has CAERO5 {sorted(strips)}; "
-                             f"name one with caero_id" if strips else
-                             "[model.aero] use_deck: the deck has no CAERO5")
-        eid = next(iter(strips)) if a.caero_id is None else a.caero_id
-        if eid not in strips:
-            raise ValueError(f"[model.aero] caero_id = {eid}: no such CAERO5 "
-                             f"(the deck has {sorted(strips)})")
-        corners = np.array(strips[eid].corners_m, dtype=float)
+        strip = _deck_strips(structure)
+        corners, where = strip.corners_m, f"[model.aero] use_deck: CAERO5 {strip.eid}"
     else:
-        corners = np.array(a.corners_m, dtype=float)
-    p1, p2, p3, p4 = corners
-    rect = (abs(p1[0] - p4[0]) <= PLANFORM_TOL_M and abs(p2[0] - p3[0]) <= PLANFORM_TOL_M
-            and abs(p1[1] - p2[1]) <= PLANFORM_TOL_M and abs(p3[1] - p4[1]) <= PLANFORM_TOL_M
-            and np.ptp(corners[:, 2]) <= PLANFORM_TOL_M and p2[0] > p1[0]
-            and abs(p4[1] - p1[1]) > PLANFORM_TOL_M)
-    if not rect:
-        raise ValueError("[model.aero]: the planform must be a rectangle in a plane Z = const "
-                         "with points 1-2 and 4-3 along +X (chord) and 1-4 along Y (span); "
-                         f"got corners {np.round(1e3 * corners, 6).tolist()} mm")
+        corners, where = a.corners_m, "[model.aero] corners_mm"
+    try:
+        planform = TrapezoidPlanform(corners)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
     if a.moves:
-        corners = corners + float(position_m) * np.asarray(structure.settings.moving[0].direction)
-    return corners
+        step = float(position_m) * np.asarray(structure.settings.moving[0].direction)
+        planform = TrapezoidPlanform(planform.corners_m + step)
+    return planform
+
+
+def planform_corners(structure: UserStructure, position_m: float) -> np.ndarray:
+    """The aerodynamic surface's corner points 1-4 at a morph position [m], shape (4, 3)
+    (:func:`aero_planform`'s; the same errors)."""
+    return np.array(aero_planform(structure, position_m).corners_m)
 
 
 def aero_panels(structure: UserStructure, position_m: float) -> AeroPanels:
-    """The piston-theory panels of the planform at a position (``n_span`` x ``n_chord``, the
-    chordwise spacing of ``[model.flutter]``, the section of ``[model.aero] airfoil``)."""
+    """The piston-theory panels of the planform at a position: ``n_span`` uniform strips (without
+    ``n_span``, the CAERO5's strips, LSPAN's too) of ``n_chord`` panels each on the chordwise
+    spacing of ``[model.flutter]``, fractions of the local chord, with the section of
+    ``[model.aero] airfoil`` (:func:`telewing.aero.panels.build_trapezoid_panels`)."""
     a = structure.settings.aero
-    c = planform_corners(structure, position_m)
-    n_span = a.n_span
-    if n_span is None:
-        strips = {s.eid: s for s in structure.bulk.aero}
-        strip = strips[a.caero_id] if a.caero_id is not None else next(iter(strips.values()))
-        n_span = strip.n_strips
-    y0, y1 = sorted((c[0, 1], c[3, 1]))
+    planform = aero_planform(structure, position_m)
     airfoil = _flat if a.airfoil == "flat" else a.airfoil
-    return build_panels(y0, y1, c[1, 0] - c[0, 0], airfoil, n_span, a.n_chord,
-                        structure.settings.flutter.chordwise_spacing, x_le_m=c[0, 0])
+    spacing = structure.settings.flutter.chordwise_spacing
+    if a.n_span is not None:
+        return build_trapezoid_panels(planform, airfoil, a.n_span, a.n_chord, spacing)
+    strip = _deck_strips(structure)
+    try:
+        return build_trapezoid_panels(planform, airfoil, strip.n_strips, a.n_chord, spacing,
+                                      span_fractions=strip.span_fractions)
+    except ValueError as exc:
+        raise ConfigError(f"[model.aero] use_deck: CAERO5 {strip.eid} strips (NSPAN or the "
+                          f"AEFACT of LSPAN): {exc}") from None
 
 
 def spline_points(state: StructureState) -> np.ndarray:
     """Nodes of the spline at a position: the ``spline_nodes`` set, or the moving part's shell
-    nodes (all its nodes without shells), that lie over the planform; ascending."""
+    nodes (all its nodes without shells), whose (x, y) lie over the planform (the trapezoid,
+    within :data:`PLANFORM_TOL_M`); ascending."""
     s = state.structure
     a = s.settings.aero
     if a.spline_nodes is not None:
@@ -140,11 +161,8 @@ def spline_points(state: StructureState) -> np.ndarray:
     else:
         shells = np.intersect1d(s.shell_nodes(), s.moving_nodes)
         nodes = shells if shells.size else s.moving_nodes
-    c = planform_corners(s, state.position_m)
-    xy = state.mesh.nodes_m[nodes, :2]
-    lo, hi = c[:, :2].min(axis=0) - PLANFORM_TOL_M, c[:, :2].max(axis=0) + PLANFORM_TOL_M
-    inside = np.all((xy >= lo) & (xy <= hi), axis=1)
-    return nodes[inside]
+    planform = aero_planform(s, state.position_m)
+    return nodes[planform.contains(state.mesh.nodes_m[nodes], PLANFORM_TOL_M)]
 
 
 def flutter_basis(state: StructureState, modes: ModalSolution) -> ModalBasis:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..aero.airfoil import Naca4
+from ..aero.panels import TrapezoidPlanform
 from ..config import ConfigError, FlutterConfig, IdentificationConfig, _section
 from ..contact.reference import BASE_STATES
 from ..equivalence.identify import ParameterBounds
@@ -127,13 +128,17 @@ class LoadSettings:
 
 @dataclass(frozen=True)
 class AeroSurfaceSettings:
-    """The aerodynamic surface: a rectangular planform in the XY plane, flow along +X.
+    """The aerodynamic surface: a trapezoidal planform in a plane Z = const with both chords
+    along the flow +X (sweep and taper allowed; :class:`telewing.aero.panels.TrapezoidPlanform`).
 
     Attributes
     ----------
     corners_m : ndarray, shape (4, 3), or None
         Points 1-4 as on a CAERO5 (1 leading edge root, 2 trailing edge root, 3 trailing edge
-        tip, 4 leading edge tip) [m]; None with ``use_deck``.
+        tip, 4 leading edge tip) [m], checked when read (chords 1-2 and 4-3 along +X with
+        positive lengths, at different Y, the points in one plane Z = const); None with
+        ``use_deck`` (the CAERO5 is checked when the planform is built,
+        :func:`telewing.structure.flutter.aero_planform`).
     use_deck : bool
         Take the deck's CAERO5 (``caero_id``, or the only one).
     caero_id : int or None
@@ -145,7 +150,7 @@ class AeroSurfaceSettings:
         The planform travels with the moving part (the exposed surface slides out with it).
     airfoil : str
         ``"flat"`` (zero thickness and camber slopes) or a NACA 4-digit code whose slopes the
-        panels carry (:func:`telewing.aero.panels.build_panels`).
+        panels carry (:func:`telewing.aero.panels.build_trapezoid_panels`).
     spline_nodes : str or None
         Node set of the spline points (default: the moving part's shell nodes over the
         planform, or all its nodes there without shells).
@@ -344,6 +349,10 @@ def _aero(where: str, t) -> AeroSurfaceSettings:
             raise ConfigError(f"{where} corners_mm must be an array of 4 points [x, y, z] [mm]")
         corners = 1e-3 * np.array([vector_value(f"{where} corners_mm[{k}]", p, unit=False)
                                    for k, p in enumerate(c)])
+        try:
+            TrapezoidPlanform(corners)
+        except ValueError as exc:
+            raise ConfigError(f"{where} corners_mm: {exc}") from None
     if "n_span" not in t and not use_deck:
         raise ConfigError(f"{where}: missing key 'n_span' (panels spanwise)")
     air = [k for k in ("altitude_m", "density_kgm3", "sound_speed_mps") if k in t]

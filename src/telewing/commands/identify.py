@@ -11,6 +11,10 @@ first ``--n-modes`` out-of-plane wing modes of each, by their mode classes,
 ``sensitivity_h_alpha.csv``, ``sensitivity_modulus.csv``, ``identify.vtu`` (both displacement
 fields and the error map) and the plots ``convergence.png``, ``mac.png``, ``error_map.png``,
 ``sensitivity.png``. Engineering units at the boundary (mm, MPa, Hz); SI inside.
+
+With ``MODEL.toml`` (a file with a ``[model]`` table) the same is done for a user's structure
+(:mod:`telewing.commands.identify_structure`; docs/structure.md, "telewing contact and
+telewing identify"); the wing's own flags are refused there.
 """
 
 from __future__ import annotations
@@ -23,57 +27,86 @@ import numpy as np
 from ..contact.reference import BASE_STATES
 from ..equivalence.fitness import DEFAULT_MEASURE, MEASURES
 from ._common import config_from_flags, fail, make_out_dir
+from ._shared import (
+    labelled,
+    pair_lines,
+    swarm_progress,
+    verdict,
+    with_defaults,
+    write_identification_plots,
+)
 
 PROG = "telewing identify"
 #: The reference state of the identification [mm]: the default wing's extension_min
 #: (docs/method.md §5).
 REFERENCE_EXTENSION_MM = 1000.0
+#: The wing's values of the flags that default to a [model] file's settings with MODEL.toml.
+WING_DEFAULTS = {"preset": "coarse", "population": 50, "iterations": 50, "seed": 0,
+                 "n_modes": 4, "modes_computed": 12, "base_state": "loaded",
+                 "measure": DEFAULT_MEASURE, "wing_side_move": "offset_rods", "rod_area": 1.0,
+                 "grid": (11, 10, 26), "extension": ()}
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "identify",
-        help="identify the rod parameters (E, h, alpha) by particle swarm at e = 1000 mm and "
-             "correlate the rod model with the contact reference",
+        help="identify the rod parameters (E, h, alpha) by particle swarm at e = 1000 mm (or "
+             "a [model] file's first position) and correlate the rod model with the contact "
+             "reference",
         description="Rod-element contact equivalence of the default telescopic wing: contact "
                     "reference at e = 1000 mm, PSO identification of (E, h, alpha), static "
-                    "and modal correlation, sensitivity scans; tables, VTU and PNG plots.",
+                    "and modal correlation, sensitivity scans; tables, VTU and PNG plots. "
+                    "With MODEL.toml: the same for a user's structure described by the "
+                    "file's [model] table, at its first position (docs/structure.md); the "
+                    "flags then override the file's settings.",
     )
-    p.add_argument("--preset", choices=("coarse", "medium", "paper"), default="coarse",
-                   help="mesh preset (default coarse)")
-    p.add_argument("--population", type=int, default=50, metavar="N",
-                   help="swarm size (default 50)")
-    p.add_argument("--iterations", type=int, default=50, metavar="N",
-                   help="swarm iterations including the initial swarm (default 50)")
-    p.add_argument("--seed", type=int, default=0, metavar="N",
-                   help="random seed of the swarm (default 0; the same seed repeats the run)")
-    p.add_argument("--n-modes", type=int, default=4, metavar="N",
-                   help="out-of-plane wing modes (bending, torsion) correlated (default 4, as "
-                        "docs/method.md §6)")
-    p.add_argument("--modes-computed", type=int, default=12, metavar="N",
+    p.add_argument("model", nargs="?", default=None, metavar="MODEL.toml",
+                   help="a user's structure: a TOML file with a [model] table (docs/"
+                        "structure.md); default: the built-in wing")
+    p.add_argument("--preset", choices=("coarse", "medium", "paper"), default=None,
+                   help="mesh preset of the wing (default coarse)")
+    p.add_argument("--population", type=int, default=None, metavar="N",
+                   help="swarm size (default 50; with MODEL.toml [model.identification] "
+                        "n_particles)")
+    p.add_argument("--iterations", type=int, default=None, metavar="N",
+                   help="swarm iterations including the initial swarm (default 50; with "
+                        "MODEL.toml [model.identification] n_iterations)")
+    p.add_argument("--seed", type=int, default=None, metavar="N",
+                   help="random seed of the swarm (default 0, with MODEL.toml the file's; the "
+                        "same seed repeats the run)")
+    p.add_argument("--n-modes", type=int, default=None, metavar="N",
+                   help="out-of-plane modes (bending, torsion) correlated (default 4, as "
+                        "docs/method.md §6; with MODEL.toml [model] n_correlation_modes)")
+    p.add_argument("--modes-computed", type=int, default=None, metavar="N",
                    help="modes computed per model, among which the out-of-plane ones are "
-                        "found (>= --n-modes; default 12)")
-    p.add_argument("--base-state", choices=tuple(BASE_STATES), default="loaded",
+                        "found (>= --n-modes; default 12; with MODEL.toml [model] n_modes)")
+    p.add_argument("--base-state", choices=tuple(BASE_STATES), default=None,
                    help="linearize the reference modes about the contact state of the static "
-                        "1 Pa solution (loaded; default) or the touching state (every overlap "
-                        "point closed)")
+                        "solution (loaded; default) or the touching state (every overlap "
+                        "point closed); with MODEL.toml default [model] base_state")
     p.add_argument("--fitness", "--measure", dest="measure", choices=tuple(MEASURES),
-                   default=DEFAULT_MEASURE,
+                   default=None,
                    help=f"fitness criterion (default {DEFAULT_MEASURE}: 1 - relative error "
                         "norm of the focus response; cosine: the article's, blind to the "
-                        "response's size; cosine_magnitude: cosine times the norm ratio)")
+                        "response's size; cosine_magnitude: cosine times the norm ratio; with "
+                        "MODEL.toml default [model.identification] fitness)")
     p.add_argument("--wing-side-move", choices=("offset_rods", "surface_nodes"),
-                   default="offset_rods",
+                   default=None,
                    help="how the wing-side contact nodes are moved by h (default offset_rods: "
                         "rods only; surface_nodes: the mesh nodes, thinning the element layer)")
-    p.add_argument("--rod-area", type=float, default=1.0, metavar="MM2",
-                   help="rod cross-section area in mm^2 (default 1)")
-    p.add_argument("--grid", type=int, nargs=3, default=(11, 10, 26),
+    p.add_argument("--rod-area", type=float, default=None, metavar="MM2",
+                   help="rod cross-section area in mm^2 (default 1; with MODEL.toml "
+                        "[model.identification] rod_area_mm2)")
+    p.add_argument("--grid", type=int, nargs=3, default=None,
                    metavar=("N_H", "N_ALPHA", "N_E"),
-                   help="sensitivity scan points: h, alpha and E (default 11 10 26)")
-    p.add_argument("--extension", type=float, nargs="+", default=(), metavar="MM",
-                   help="also solve the contact reference at these extensions (mm, within "
-                        "[1000, 2000]) and correlate the identified rods there (states.json)")
+                   help="sensitivity scan points of the wing: h, alpha and E (default 11 10 26)")
+    p.add_argument("--extension", type=float, nargs="+", default=None, metavar="MM",
+                   help="also solve the wing's contact reference at these extensions (mm, "
+                        "within [1000, 2000]) and correlate the identified rods there "
+                        "(states.json)")
+    p.add_argument("--position", type=float, nargs="+", default=None, metavar="MM",
+                   help="with MODEL.toml: also solve the contact reference at these morph "
+                        "positions (mm) and correlate the identified rods there (states.json)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     p.set_defaults(func=run)
@@ -109,36 +142,18 @@ def _config(args):
 
 
 def _labelled(frequencies_hz, classes) -> str:
-    return ", ".join(f"{f:.3f} Hz {c}" for f, c in zip(frequencies_hz, classes, strict=True))
-
-
-def _progress(n_iterations: int):
-    t0 = time.perf_counter()
-
-    def callback(iteration, best, params):
-        _say(f"iteration {iteration}/{n_iterations}: best F = {best:.9f} at "
-             f"E = {1e-6 * params.youngs_modulus_pa:.6g} MPa, h = {1e3 * params.gap_m:.4g} mm, "
-             f"alpha = {params.length_coefficient:.4g} ({time.perf_counter() - t0:.1f} s)")
-    return callback
+    return ", ".join(labelled(frequencies_hz, classes))
 
 
 def _say_pairs(corr) -> None:
-    for pair in corr.pairs():
-        _say(f"  reference mode {pair['reference_mode']} ({pair['reference_hz']:.3f} Hz "
-             f"{pair['reference_class']}) ~ equivalent mode {pair['equivalent_mode']} "
-             f"({pair['equivalent_hz']:.3f} Hz {pair['equivalent_class']}): MAC "
-             f"{pair['mac']:.4f}, error {100 * pair['relative_error']:+.2f} %")
-
-
-def _verdict(misses) -> str:
-    return "all hold" if not misses else "MISSED: " + "; ".join(misses)
+    for line in pair_lines(corr):
+        _say(line)
 
 
 def _write_outputs(out_dir: Path, args, config, wing, ident, grid, modulus,
                    states=()) -> None:
     from ..fem.dofs import build_dof_map
     from ..io import identify_files as files
-    from ..io.vtu import write_vtu
 
     c = config.identification
     e_mm = 1e3 * config.geometry.extension_min_m
@@ -148,37 +163,32 @@ def _write_outputs(out_dir: Path, args, config, wing, ident, grid, modulus,
     files.write_json(out_dir / "parameters.json", files.parameters_record(
         swarm, e_mm, args.preset, c.rod_area_m2, c.wing_side_move, c.fitness,
         ident.reference_state.rod_statistics))
-    files.write_text(out_dir / "convergence.csv", files.convergence_csv_text(swarm))
-    files.write_text(out_dir / "frequencies.csv", files.frequencies_csv_text(corr))
-    files.write_text(out_dir / "mac.csv", files.mac_csv_text(corr))
-    files.write_json(out_dir / "correlation.json",
-                     files.correlation_record(corr, config.reference.modal_base_state))
+    files.write_correlation_files(out_dir, swarm, corr, mesh, dofmap,
+                                  config.reference.modal_base_state)
     if states:
         files.write_json(out_dir / "states.json", files.states_record(states))
-    files.write_text(out_dir / "static_error.csv",
-                     files.static_error_csv_text(corr, mesh.nodes_m, dofmap))
     files.write_text(out_dir / "sensitivity_h_alpha.csv",
                      files.sensitivity_h_alpha_csv_text(grid))
     files.write_text(out_dir / "sensitivity_modulus.csv",
                      files.sensitivity_modulus_csv_text(modulus))
-    error = np.zeros(mesh.n_nodes)
-    error[corr.focus_nodes] = 100.0 * corr.static.error
-    write_vtu(out_dir / "identify.vtu", mesh, point_data={
-        "u_reference_m": dofmap.nodal_field(corr.u_reference)[:, :3],
-        "u_equivalent_m": dofmap.nodal_field(corr.u_equivalent)[:, :3],
-        "static_error_percent": error,
-    })
     if args.no_plots:
         return
     from ..report import identify_plots as plots
 
-    plots.save_png(plots.convergence_figure(swarm, c.fitness), out_dir / "convergence.png")
-    plots.save_png(plots.mac_figure(corr), out_dir / "mac.png")
-    plots.save_png(plots.error_map_figure(corr, mesh.nodes_m), out_dir / "error_map.png")
+    write_identification_plots(out_dir, swarm, corr, c.fitness,
+                               plots.error_map_figure(corr, mesh.nodes_m))
     plots.save_png(plots.sensitivity_figure(grid, modulus), out_dir / "sensitivity.png")
 
 
 def run(args) -> int:
+    if args.model is not None:
+        from .identify_structure import run_structure
+
+        return run_structure(args)
+    if args.position is not None:
+        return _fail("--position is a morph position of a MODEL.toml structure; the wing's "
+                     "states are --extension MM ...")
+    args = with_defaults(args, WING_DEFAULTS)
     try:
         config = _config(args)
     except ValueError as exc:
@@ -220,8 +230,8 @@ def run(args) -> int:
          f"({fitness.setup_s:.1f} s set-up); swarm {args.population} x {args.iterations}, "
          f"seed {args.seed}")
     try:
-        ident = identification_stage(wing, reference, settings, _progress(args.iterations),
-                                     fitness=fitness)
+        ident = identification_stage(wing, reference, settings,
+                                     swarm_progress(_say, args.iterations), fitness=fitness)
     except RuntimeError as exc:  # no out-of-plane mode to correlate
         return _fail(f"{exc} [--modes-computed {args.modes_computed}]")
     p = ident.parameters
@@ -240,7 +250,7 @@ def run(args) -> int:
     _say("criteria at the identified set: " + ", ".join(
         f"{k} {v:.6f}" for k, v in corr.criteria.items()))
     _say_pairs(corr)
-    _say("accuracy bounds: " + _verdict(ACCURACY_BOUNDS.misses(corr)))
+    _say("accuracy bounds: " + verdict(ACCURACY_BOUNDS.misses(corr)))
 
     states = []
     check = CheckSettings.of(config)
@@ -253,7 +263,7 @@ def run(args) -> int:
              f"{np.array2string(100 * c.modal.relative_error, precision=2)} %, paired MAC min "
              f"{c.modal.pairing.min_paired_mac:.4f} ({sc.seconds:.1f} s)")
         _say_pairs(c)
-        _say(f"e = {e_mm_state:g} mm accuracy bounds: " + _verdict(sc.misses))
+        _say(f"e = {e_mm_state:g} mm accuracy bounds: " + verdict(sc.misses))
         states.append(sc)
 
     b = swarm.bounds

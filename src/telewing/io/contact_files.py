@@ -1,11 +1,13 @@
-"""Files of the contact stage: VTU point fields, the JSON summary and the CSV tables.
+"""Files of the contact stage: VTU point fields, the JSON summary and the CSV tables — of the
+built-in wing and of a user's structure alike (``telewing contact``, docs/contact.md and
+docs/structure.md).
 
 Written atomically (temporary file in the destination folder, then :func:`os.replace`).
 
 - ``contact_static.vtu``: the mesh with ``displacement_m`` (n_nodes, 3) and, per contact slave
   node, ``contact_pressure_pa`` (positive in compression), ``contact_gap_m`` (positive open),
   ``contact_status`` (1 closed, 0 open, -1 not a contact slave node) and ``contact_interface``
-  (0 upper, 1 lower, -1 none), in the order of the interfaces of the model.
+  (index of the interface in the model's order, -1 none: 0 upper, 1 lower on the wing).
 - ``contact_modes.vtu``: the mesh with ``mode_01`` ... (n_nodes, 3), translations of the
   mass-normalised mode shapes [m / sqrt(kg)].
 - ``contact_summary.json``: see :func:`contact_record`.
@@ -29,15 +31,15 @@ from ..contact.mortar import MortarCoupling
 from ..contact.reference import BASE_STATES
 from ..contact.solve import ContactSolution
 from ..fem.dofs import DofMap
+from ..fem.mesh import Mesh
 from ..fem.modal import ModalSolution
 from ..modal.classes import ModeClasses
 from .files import write_atomic
+from .vtu import write_vtu
 
 FREQUENCY_COLUMNS = ("mode", "frequency_hz", "base_state", "class", "normal_fraction",
                      "inplane_fraction", "rotation_fraction", "local_fraction",
                      "torsion_fraction", "section_fraction")
-#: What each modal base state means (JSON summary).
-
 INTERFACE_COLUMNS = ("interface", "n_slave_nodes", "n_closed", "closed_fraction",
                      "max_pressure_pa", "max_gap_mm", "contact_area_mm2")
 
@@ -156,3 +158,41 @@ def write_interfaces_csv(path, couplings: Mapping[str, MortarCoupling],
                          solution: ContactSolution) -> Path:
     """Write one row per interface (columns :data:`INTERFACE_COLUMNS`)."""
     return write_atomic(path, _csv_text(INTERFACE_COLUMNS, interface_rows(couplings, solution)))
+
+
+def write_contact_files(out_dir, mesh: Mesh, dofmap: DofMap,
+                        couplings: Mapping[str, MortarCoupling], solution: ContactSolution,
+                        modes: ModalSolution, classes: ModeClasses,
+                        base_state: str) -> list[Path]:
+    """Write ``contact_static.vtu``, ``contact_modes.vtu``, ``contact_frequencies.csv`` and
+    ``contact_interfaces.csv`` into ``out_dir`` (the JSON summary is written by the caller,
+    with its timings: :func:`write_contact_json`).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        An existing folder.
+    mesh : Mesh
+        The model's mesh at its morph state [m].
+    dofmap : DofMap
+    couplings : mapping of str to MortarCoupling
+        In the order of ``solution.interfaces``.
+    solution : ContactSolution
+        The static solution; ``u`` shape (n_dofs,) [m, rad].
+    modes : ModalSolution
+    classes : ModeClasses
+    base_state : {"loaded", "touching"}
+
+    Returns
+    -------
+    list of Path
+        The four files, in the order above.
+    """
+    out_dir = Path(out_dir)
+    return [
+        write_vtu(out_dir / "contact_static.vtu", mesh,
+                  contact_point_fields(mesh.n_nodes, dofmap, couplings, solution)),
+        write_vtu(out_dir / "contact_modes.vtu", mesh, mode_point_fields(dofmap, modes)),
+        write_frequencies_csv(out_dir / "contact_frequencies.csv", modes, classes, base_state),
+        write_interfaces_csv(out_dir / "contact_interfaces.csv", couplings, solution),
+    ]

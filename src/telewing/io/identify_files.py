@@ -1,5 +1,6 @@
 """Files of the identification stage (``telewing identify``): parameters, convergence,
-correlation and sensitivity tables.
+correlation and sensitivity tables — of the built-in wing and of a user's structure alike
+(docs/equivalence.md, docs/structure.md; the sensitivity tables are the wing's only).
 
 Engineering units at the boundary (MPa, mm, Hz, percent), every field names its unit. Every
 file is written atomically (:func:`telewing.io.files.write_atomic`).
@@ -7,8 +8,10 @@ file is written atomically (:func:`telewing.io.files.write_atomic`).
 =========================  ==============================================================
 file                       content
 =========================  ==============================================================
-parameters.json            identified E [MPa], h [mm], alpha, fitness, swarm settings,
-                           timings, rod statistics per interface
+parameters.json            where (the wing's preset and extension [mm], or a structure's
+                           file, deck, units and position [mm]), identified E [MPa],
+                           h [mm], alpha, fitness, swarm settings, timings, rod statistics
+                           per interface
 convergence.csv            iteration, best fitness, mean swarm fitness
 frequencies.csv            paired modes: reference / equivalent mode number and class,
                            frequency [Hz], error [%], MAC
@@ -18,6 +21,10 @@ correlation.json           summary figures, the compared modes (numbers, classes
                            reference's modal base state
 static_error.csv           per focus node: coordinates [mm], reference / equivalent
                            displacement [mm], error [%]
+states.json                the identified rods at other morph states against their own
+                           contact reference (``--extension`` / ``--position``)
+identify.vtu               the mesh with both static displacement fields [m] and the
+                           static error [%] on the focus nodes (0 elsewhere)
 sensitivity_h_alpha.csv    fitness on the (h, alpha) grid at the identified E
 sensitivity_modulus.csv    fitness over E at the identified (h, alpha)
 =========================  ==============================================================
@@ -41,10 +48,10 @@ from ..equivalence.identify import IdentificationResult
 from ..equivalence.rods import RodStatistics
 from ..equivalence.sensitivity import GapCoefficientScan, ModulusScan
 from ..equivalence.wing import Correlation
+from ..fem.dofs import DofMap
+from ..fem.mesh import Mesh
 from .files import write_atomic
-
-#: The reference's modal base states (``correlation.json``).
-
+from .vtu import write_vtu
 
 
 def _csv(rows, header) -> str:
@@ -76,11 +83,37 @@ def rod_statistics_record(stats: RodStatistics) -> dict:
 def parameters_record(result: IdentificationResult, extension_mm: float, preset: str,
                       area_m2: float, wing_side_move: str, measure: str,
                       rod_statistics: dict[str, RodStatistics]) -> dict:
-    """JSON record of an identification (engineering units)."""
+    """JSON record of the wing's identification (engineering units): its preset and
+    extension [mm], then :func:`identification_record`."""
+    return identification_record(result, area_m2, measure, rod_statistics,
+                                 where={"preset": preset, "extension_mm": float(extension_mm)},
+                                 wing_side_move=wing_side_move)
+
+
+def identification_record(result: IdentificationResult, area_m2: float, measure: str,
+                          rod_statistics: dict[str, RodStatistics], *, where: dict,
+                          wing_side_move: str = "offset_rods", **extra) -> dict:
+    """JSON record of an identification (engineering units).
+
+    Parameters
+    ----------
+    result : IdentificationResult
+    area_m2 : float
+        Rod area [m^2].
+    measure : str
+        The fitness criterion.
+    rod_statistics : dict of str to RodStatistics
+        Per interface, of the rod model at the identified set.
+    where : dict
+        The first keys: what was identified (the wing's preset and extension [mm], a
+        structure's file, deck, units and position [mm]).
+    wing_side_move : {"offset_rods", "surface_nodes"}
+        How the rods' wing side (a structure's moving side) is moved by h.
+    extra : the last keys (for example ``notes``)
+    """
     p, s, b = result.parameters, result.swarm.settings, result.bounds
     return {
-        "preset": preset,
-        "extension_mm": float(extension_mm),
+        **where,
         "youngs_modulus_mpa": 1e-6 * p.youngs_modulus_pa,
         "gap_mm": 1e3 * p.gap_m,
         "length_coefficient": p.length_coefficient,
@@ -97,6 +130,7 @@ def parameters_record(result: IdentificationResult, extension_mm: float, preset:
                   "bound_handling": "clamp onto the bound, velocity component set to zero"},
         "timings_s": {k: float(v) for k, v in result.timings_s.items()},
         "rods": {k: rod_statistics_record(v) for k, v in rod_statistics.items()},
+        **extra,
     }
 
 
@@ -129,16 +163,24 @@ def mac_csv_text(corr: Correlation) -> str:
 
 
 def states_record(states) -> dict:
-    """JSON record of the identified rods at other morph states (``telewing identify
-    --extension``): per state the extension [mm], rods, closed contact share, the correlation
-    record and the accuracy bounds missed (``telewing.equivalence.states.StateCorrelation``)."""
-    return {"states": [{
-        "extension_mm": 1e3 * s.extension_m,
-        "n_rods": s.n_rods,
-        "closed_fraction": list(s.closed_fraction),
-        "bounds_missed": list(s.misses),
-        "correlation": correlation_record(s.correlation, s.base_state),
-    } for s in states]}
+    """JSON record of the identified rods at other morph states of the wing (``telewing
+    identify --extension``): per state the extension [mm], then :func:`state_record`
+    (``telewing.equivalence.states.StateCorrelation``)."""
+    return {"states": [state_record({"extension_mm": 1e3 * s.extension_m}, s.n_rods,
+                                    s.closed_fraction, s.misses, s.correlation, s.base_state)
+                       for s in states]}
+
+
+def state_record(where: dict, n_rods: int, closed_fraction, misses, corr: Correlation,
+                 base_state: str) -> dict:
+    """One morph state of ``states.json``: ``where`` (the extension or position [mm]), rods,
+    closed share of each interface's contact points in that state's reference, the accuracy
+    bounds missed (``telewing.equivalence.states.AccuracyBounds.misses``) and the correlation
+    record (:func:`correlation_record`)."""
+    return {**where, "n_rods": int(n_rods),
+            "closed_fraction": [float(f) for f in closed_fraction],
+            "bounds_missed": list(misses),
+            "correlation": correlation_record(corr, base_state)}
 
 
 def correlation_record(corr: Correlation, base_state: str) -> dict:
@@ -202,6 +244,45 @@ def sensitivity_modulus_csv_text(scan: ModulusScan) -> str:
              "" if not np.isfinite(f) else float(f))
             for e, f in zip(scan.youngs_modulus_pa, scan.fitness, strict=True))
     return _csv(rows, ("youngs_modulus_mpa", "gap_mm", "length_coefficient", "fitness"))
+
+
+def write_correlation_files(out_dir, result: IdentificationResult, corr: Correlation,
+                            mesh: Mesh, dofmap: DofMap, base_state: str) -> list[Path]:
+    """Write the files of an identification that any structure has: ``convergence.csv``,
+    ``frequencies.csv``, ``mac.csv``, ``correlation.json``, ``static_error.csv`` and
+    ``identify.vtu`` into the existing folder ``out_dir``.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+    corr : Correlation
+    mesh : Mesh
+        The mesh at the identification's morph state [m].
+    dofmap : DofMap
+        Of ``corr.u_reference`` and ``corr.u_equivalent``, shape (n_dofs,) each.
+    base_state : {"loaded", "touching"}
+        The reference's modal base state.
+
+    Returns
+    -------
+    list of Path
+    """
+    out_dir = Path(out_dir)
+    error = np.zeros(mesh.n_nodes)
+    error[corr.focus_nodes] = 100.0 * corr.static.error
+    return [
+        write_text(out_dir / "convergence.csv", convergence_csv_text(result)),
+        write_text(out_dir / "frequencies.csv", frequencies_csv_text(corr)),
+        write_text(out_dir / "mac.csv", mac_csv_text(corr)),
+        write_json(out_dir / "correlation.json", correlation_record(corr, base_state)),
+        write_text(out_dir / "static_error.csv",
+                   static_error_csv_text(corr, mesh.nodes_m, dofmap)),
+        write_vtu(out_dir / "identify.vtu", mesh, point_data={
+            "u_reference_m": dofmap.nodal_field(corr.u_reference)[:, :3],
+            "u_equivalent_m": dofmap.nodal_field(corr.u_equivalent)[:, :3],
+            "static_error_percent": error,
+        }),
+    ]
 
 
 def write_json(path, record: dict) -> Path:

@@ -120,6 +120,40 @@ def error_map_figure(corr: Correlation, nodes_m: np.ndarray) -> Figure:
     return fig
 
 
+def plane_error_map_figure(corr: Correlation, nodes_m: np.ndarray, normal_axis: int = 2,
+                           span_axis: int = 1) -> Figure:
+    """Static error per focus node in the plane normal to ``normal_axis`` [%]: a scatter of
+    the focus nodes with the span axis across and the third axis up (any structure's map; the
+    wing's planform map is :func:`error_map_figure`).
+
+    Parameters
+    ----------
+    corr : Correlation
+        ``corr.static.error`` shape (n_focus,), on ``corr.focus_nodes``.
+    nodes_m : ndarray, shape (n_nodes, 3)
+        Node coordinates [m] (plotted in mm).
+    normal_axis, span_axis : int
+        Global axes (0 x, 1 y, 2 z), different.
+    """
+    if normal_axis == span_axis:
+        raise ValueError(f"normal_axis and span_axis must differ, got {normal_axis}")
+    third = 3 - normal_axis - span_axis
+    names = "XYZ"
+    fig = _figure()
+    ax = fig.add_subplot()
+    x = 1e3 * nodes_m[corr.focus_nodes]
+    order = np.argsort(corr.static.error)
+    sc = ax.scatter(x[order, span_axis], x[order, third], c=100.0 * corr.static.error[order],
+                    s=12, cmap="magma")
+    ax.set_xlabel(f"{names[span_axis]} [mm]")
+    ax.set_ylabel(f"{names[third]} [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"static error ({corr.static.normalisation}) on {corr.focus_nodes.size} "
+                 f"focus nodes, max {100.0 * corr.static.max_abs_error:.3g} %")
+    fig.colorbar(sc, ax=ax, label="error [%]")
+    return fig
+
+
 def sensitivity_figure(grid: GapCoefficientScan, modulus: ModulusScan) -> Figure:
     """Fitness over (h, alpha) at fixed E (``1 - F``, log colours) and over E."""
     fig = _figure((11.0, 4.5))

@@ -594,7 +594,24 @@ def _convert_value(where: str, ff: FileField, value):
 _MATERIAL_RANGE_FILE = "youngs_modulus_mpa > 0, -1 < poisson_ratio < 0.5, density_kgm3 >= 0"
 
 
-def _section(name: str, cls, table) -> Any:
+def read_section(name: str, cls, table) -> Any:
+    """One section of a settings file as its dataclass, every key checked.
+
+    Parameters
+    ----------
+    name : str
+        The section's name in messages (``"identification"``, ``"model.flutter"``).
+    cls : type
+        A section dataclass of :data:`SECTIONS` (its :func:`file_fields` are the keys).
+    table : dict
+        The section's table as read from TOML, in the file's units (mm, MPa, Hz, km, deg).
+
+    Raises
+    ------
+    ConfigError
+        An unknown key (the allowed keys listed), a value of the wrong type or outside its
+        range, or a combination the dataclass rejects; the message names ``[name] key``.
+    """
     if not isinstance(table, dict):
         raise ConfigError(f"[{name}] must be a table, got {_type_name(table)}")
     table = dict(table)
@@ -642,7 +659,7 @@ def config_from_dict(data: Mapping) -> Config:
     if unknown:
         raise ConfigError(f"unknown table(s) {', '.join(repr(u) for u in unknown)}; allowed: "
                           f"{', '.join(SECTIONS)}")
-    parts = {name: _section(name, cls, data[name]) for name, cls in SECTIONS.items()
+    parts = {name: read_section(name, cls, data[name]) for name, cls in SECTIONS.items()
              if name in data}
     try:
         return Config(**parts)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..aero.airfoil import Naca4
 from ..aero.panels import TrapezoidPlanform
-from ..config import ConfigError, FlutterConfig, IdentificationConfig, _section
+from ..config import ConfigError, FlutterConfig, IdentificationConfig, read_section
 from ..contact.reference import BASE_STATES
 from ..equivalence.identify import ParameterBounds
 from ..equivalence.pso import PSOSettings
@@ -408,7 +408,7 @@ def _reused_section(name: str, cls, table):
                 raise ConfigError(f"[{name}] {key}: not used here ("
                                   f"{NOT_FOR_A_STRUCTURE[name][key]})")
     try:
-        return _section(name, cls, table)
+        return read_section(name, cls, table)
     except ConfigError as exc:  # a combination check of cls names its own table
         own = f"[{name.split('.')[-1]}]"
         text = str(exc)

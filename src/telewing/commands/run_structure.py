@@ -3,15 +3,21 @@ structure through the chain (docs/structure.md, "telewing run").
 
 The deck is read first: a card telewing cannot represent stops the run with exit code 2 and a
 message naming every such card and its ids, unless ``[model] ignore`` lists its type. Then the
-chain of :func:`telewing.structure.chain.run_chain` runs (contact reference, swarm,
-correlation at the first position; rod model and flutter at every position), with the swarm's
-progress on the console, and ``summary.json`` and ``manifest.json`` are written into the run
-folder. Exit codes as ``telewing run``: 0 done, 2 bad input, 1 a failure during the
-computation, 130 interrupted. Nothing is cached yet: a rerun computes everything again.
+chain runs with its stages stored in the run folder
+(:func:`telewing.study.structure_runner.run_structure_chain`: contact reference, swarm,
+correlation at the first position; rod model and flutter at every position), with the progress
+of every stage and swarm iteration on the console, and the outputs are written
+(:func:`telewing.study.structure_outputs.write_structure_outputs`: report.md, summary.json,
+CSV and JSON tables, PNG figures, VTU files, manifest.json). A rerun with the same settings and
+deck reuses every stage; an interrupted swarm continues from its last finished iteration. Exit
+codes as ``telewing run``: 0 done, 2 bad input, 1 a failure during the computation, 130
+interrupted (the finished stages and the swarm's checkpoint are kept).
 """
 
 from __future__ import annotations
 
+import json
+import shlex
 import sys
 import time
 import tomllib
@@ -45,19 +51,31 @@ def unsupported_text(exc) -> str:
     return text
 
 
-def position_table(summary: dict) -> str:
-    """One line per position: rods, the first three frequencies, the flutter point."""
+def position_table(record: dict) -> str:
+    """One line per position: rods, the first three frequencies, the flutter point (speed,
+    Mach, frequency, coupled modes; ``-`` without one)."""
     head = (f"{'position [mm]':>13} {'rods':>5} {'f1..f3 [Hz]':>26} {'V_f [m/s]':>10} "
-            f"{'f_f [Hz]':>9}")
+            f"{'Mach':>6} {'f_f [Hz]':>9}  coupled modes")
     lines = [head, "-" * len(head)]
-    for p in summary["positions"]:
+    for p in record["positions"]:
         f = " ".join(f"{x:8.3f}" for x in p["frequencies_hz"][:3])
-        v = p.get("flutter_speed_mps")
+        v, m = p.get("flutter_speed_mps"), p.get("flutter_mach")
         ff = p.get("flutter_frequency_hz")
+        tail = " ".join(str(k) for k in p.get("coupled_modes", ()))
+        if v is None and p.get("status"):
+            tail = p["status"]
         lines.append(f"{p['position_mm']:13g} {p['n_rods']:5d} {f:>26} "
                      f"{'-' if v is None else f'{v:.1f}':>10} "
-                     f"{'-' if ff is None else f'{ff:.3f}':>9}")
+                     f"{'-' if m is None else f'{m:.3f}':>6} "
+                     f"{'-' if ff is None else f'{ff:.3f}':>9}  {tail}")
     return "\n".join(lines)
+
+
+def resume_command(args) -> str:
+    """The command line that resumes the run of ``args`` (shell-quoted)."""
+    parts = ["telewing", "run", str(args.config), "--out", str(args.out)]
+    parts += [flag for flag, on in (("--quiet", args.quiet), ("--force", args.force)) if on]
+    return shlex.join(parts)
 
 
 def run_structure(args) -> int:
@@ -79,9 +97,10 @@ def run_structure(args) -> int:
     except (ConfigError, ValueError) as exc:
         return fail(PROG, str(exc))
 
-    from ..io.structure_files import STRUCTURE_SUMMARY, write_structure_summary
-    from ..structure.chain import run_chain
-    from ..study.outputs import MANIFEST, write_manifest
+    from ..io.structure_files import STRUCTURE_SUMMARY, deck_digest
+    from ..study.outputs import MANIFEST, retire_results
+    from ..study.structure_outputs import write_structure_outputs
+    from ..study.structure_runner import run_key, run_structure_chain
 
     t0 = time.perf_counter()
 
@@ -98,23 +117,38 @@ def run_structure(args) -> int:
             f"MPa, h = {1e3 * p.gap_m:.4g} mm, alpha = {p.length_coefficient:.4g}")
 
     try:
-        result = run_chain(structure, callback=swarm)
-        summary = result.summary()
-        write_structure_summary(out, summary, settings.bdf_path, time.perf_counter() - t0)
-        write_manifest(out, settings, [STRUCTURE_SUMMARY])
+        digest = deck_digest(settings.bdf_path)
+        retired = retire_results(out, run_key(settings, digest))
+        if retired:
+            say(f"run folder: removed {', '.join(retired)} of a run with other settings")
+        run = run_structure_chain(structure, out, digest, progress=say, callback=swarm)
+        say("writing outputs")
+        written = write_structure_outputs(run, structure, out,
+                                          seconds=time.perf_counter() - t0, progress=say)
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; nothing of this run is kept (a [model] run has no cache "
-              f"yet)", file=sys.stderr)
+        print(f"{PROG}: interrupted: the finished stages and the swarm's last finished "
+              f"iteration are kept in {out / 'cache'}; the same command resumes: "
+              f"{resume_command(args)}", file=sys.stderr)
         return 130
-    except Exception as exc:  # noqa: BLE001 - a failed computation: report it
-        print(f"{PROG}: error: the chain failed ({type(exc).__name__}: {exc})",
-              file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - a failed computation: report it, keep the cache
+        print(f"{PROG}: error: the chain failed ({type(exc).__name__}: {exc}); finished stages "
+              f"are kept in {out / 'cache'} and reused by the next run", file=sys.stderr)
         return 1
-    ident = summary["identification"]
+    record = json.loads((out / STRUCTURE_SUMMARY).read_text(encoding="utf-8"))
+    ident = record["identification"]
     print(f"identified: E = {ident['youngs_modulus_mpa']:.6g} MPa, h = {ident['gap_mm']:.4g} "
-          f"mm, alpha = {ident['length_coefficient']:.4g}, fitness {ident['fitness']:.9f}")
-    for note in summary["notes"]:
+          f"mm, alpha = {ident['length_coefficient']:.4g}, fitness {ident['fitness']:.9f} "
+          f"({ident['fitness_criterion']})")
+    c, missed = record["correlation"], record["bounds_missed"]
+    print(f"correlation at {record['reference']['position_mm']:g} mm: static error "
+          f"{c['max_static_error_percent']:.3g} %, frequency errors up to "
+          f"{c['max_abs_frequency_error_percent']:.3g} %, paired MAC >= "
+          f"{c['min_paired_mac']:.4f}; accuracy bounds: "
+          f"{'all hold' if not missed else 'missed: ' + '; '.join(missed)}")
+    for note in record["notes"]:
         print(f"note: {note}")
-    print(position_table(summary))
-    print(f"{STRUCTURE_SUMMARY} and {MANIFEST} in {out}; {time.perf_counter() - t0:.1f} s")
+    print(position_table(record))
+    names = sorted(Path(p).relative_to(out).as_posix() for p in written)
+    print(f"{len(names) + 1} files in {out}: {', '.join(names)}, {MANIFEST}; "
+          f"{time.perf_counter() - t0:.1f} s")
     return 0

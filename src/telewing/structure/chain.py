@@ -5,7 +5,14 @@
     identify_structure    StructureState, ReferenceSolution -> IdentificationResult (swarm)
     equivalent_solution   StructureState, RodParameters -> EquivalentSolution (static + modes)
     correlate_structure   ReferenceSolution, EquivalentSolution -> Correlation
+    position_flutter      StructureState, EquivalentSolution -> StructureFlutter (or None)
+    chain_result          the stages' results -> ChainResult (correlation, bound notes)
     run_chain             UserStructure -> ChainResult (all of it, and the flutter per position)
+
+:func:`run_chain` calls the stages in that order in one go; a caller that stores the stages'
+results (``telewing run``, :mod:`telewing.study.structure_runner`) calls the same functions one
+by one, and continues an interrupted swarm through :func:`identify_structure`'s ``start`` and
+``on_state`` (docs/structure.md, "telewing run").
 
 Every step is the wing's own function on generic arguments: the contact solve and the modes of
 :mod:`telewing.contact.reference` (``loaded_static``, ``linearised_modes``), the fast fitness and
@@ -27,6 +34,7 @@ from ..contact.reference import linearised_modes, loaded_static
 from ..contact.solve import ContactSolution
 from ..equivalence.correlation import Correlation, correlate_responses
 from ..equivalence.identify import IdentificationResult, bound_notes
+from ..equivalence.pso import SwarmState
 from ..equivalence.rod_fit import IdentificationSettings, prepare_rod_fitness, run_identification
 from ..equivalence.rods import (
     RodInterface,
@@ -159,6 +167,9 @@ def identify_structure(
     reference: ReferenceSolution,
     settings: IdentificationSettings | None = None,
     callback: Callable[[int, float, RodParameters], None] | None = None,
+    *,
+    start: SwarmState | None = None,
+    on_state: Callable[[SwarmState], None] | None = None,
 ) -> IdentificationResult:
     """Identify (E, h, alpha) of the rods against the contact reference's static solution on
     the focus nodes (docs/method.md §5), on the fast path (offset rods, Woodbury update).
@@ -172,12 +183,19 @@ def identify_structure(
         Default the structure's (``[model.identification]``).
     callback : callable, optional
         ``callback(iteration, best_fitness, best_parameters)`` after every iteration.
+    start : SwarmState, optional
+        A checkpoint of the same swarm to continue from (the result equals the uninterrupted
+        run's: :func:`telewing.equivalence.rod_fit.run_identification`).
+    on_state : callable, optional
+        ``on_state(state)`` with the swarm's :class:`~telewing.equivalence.pso.SwarmState`
+        after every iteration, before ``callback`` (a checkpoint to store).
     """
     settings = state.structure.settings.identification if settings is None else settings
     fit = prepare_rod_fitness(state.mesh, state.dofmap, rod_interfaces(state), state.f,
                               state.focus_nodes, state.prescribed, state.constraints,
                               reference.static.u, settings)
-    return run_identification(fit, settings, callback, close=True)
+    return run_identification(fit, settings, callback, start=start, on_state=on_state,
+                              close=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -322,8 +340,41 @@ def _position_summary(state: EquivalentSolution, flutter: StructureFlutter | Non
     return out
 
 
+def position_flutter(state: StructureState,
+                     equivalent: EquivalentSolution) -> StructureFlutter | None:
+    """The flutter point of a position's rod model (:func:`structure_flutter` on
+    ``equivalent.modes``), or None when the structure has no ``[model.aero]``."""
+    if state.structure.settings.aero is None:
+        return None
+    return structure_flutter(state, equivalent.modes)
+
+
+def chain_result(state0: StructureState, reference: ReferenceSolution,
+                 identification: IdentificationResult, states, flutter) -> ChainResult:
+    """The :class:`ChainResult` of the stages' results: the correlation at the first position
+    (:func:`correlate_structure`) and the notes on identified parameters on a bound.
+
+    Parameters
+    ----------
+    state0 : StructureState
+        The first position (the reference's).
+    reference : ReferenceSolution
+    identification : IdentificationResult
+    states : sequence of EquivalentSolution
+        One per position, the first at ``state0``'s.
+    flutter : sequence of StructureFlutter
+        One per position, or empty without ``[model.aero]``.
+    """
+    s = state0.structure.settings
+    correlation = correlate_structure(state0, reference, states[0])
+    return ChainResult(reference, identification, correlation, tuple(states), tuple(flutter),
+                       bound_notes(identification.parameters, s.identification.bounds))
+
+
 def run_chain(structure: UserStructure,
-              callback: Callable[[int, float, RodParameters], None] | None = None) -> ChainResult:
+              callback: Callable[[int, float, RodParameters], None] | None = None, *,
+              start: SwarmState | None = None,
+              on_state: Callable[[SwarmState], None] | None = None) -> ChainResult:
     """Contact reference, identification and correlation at the first position, then the rod
     model and (with ``[model.aero]``) the flutter point at every position (docs/structure.md).
 
@@ -332,18 +383,21 @@ def run_chain(structure: UserStructure,
     structure : UserStructure
     callback : callable, optional
         The swarm's progress, ``callback(iteration, best_fitness, best_parameters)``.
+    start, on_state : optional
+        A swarm checkpoint to continue from and the checkpoint hook
+        (:func:`identify_structure`).
     """
     s = structure.settings
     state0 = structure.at_position(s.positions_m[0])
     reference = contact_reference(state0)
-    ident = identify_structure(state0, reference, callback=callback)
+    ident = identify_structure(state0, reference, callback=callback, start=start,
+                               on_state=on_state)
     states, flutter = [], []
     for p in s.positions_m:
         state = state0 if p == s.positions_m[0] else structure.at_position(p)
         eq = equivalent_solution(state, ident.parameters)
         states.append(eq)
-        if s.aero is not None:
-            flutter.append(structure_flutter(state, eq.modes))
-    correlation = correlate_structure(state0, reference, states[0])
-    return ChainResult(reference, ident, correlation, tuple(states), tuple(flutter),
-                       bound_notes(ident.parameters, s.identification.bounds))
+        point = position_flutter(state, eq)
+        if point is not None:
+            flutter.append(point)
+    return chain_result(state0, reference, ident, states, flutter)

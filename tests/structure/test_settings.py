@@ -63,6 +63,13 @@ def test_defaults_and_alternative_forms(table):
     assert (s.n_modes, s.n_correlation_modes, s.base_state) == (8, 4, "loaded")
     assert (s.aero.n_span, s.aero.density_kgm3, s.aero.altitude_m) == (None, 0.5, None)
     assert s.identification.pso.n_particles == 50  # [identification]'s default
+    assert s.guides == ()
+    g = model_settings_from_toml({**t, "guide": [dict(_GUIDE, components="31", min_mm=-40.0)]},
+                                 EXAMPLE).guides[0]
+    assert (g.node_set, g.components, g.axis) == ("SET1 21", (0, 2), 1)
+    assert (g.min_m, g.max_m) == (pytest.approx(-0.04, abs=1e-15), 0.0)
+    g = model_settings_from_toml({**t, "guide": [_GUIDE]}, EXAMPLE).guides[0]
+    assert g.min_m == -np.inf
 
 
 def _set(table, path, value):
@@ -78,6 +85,8 @@ def _set(table, path, value):
 
 
 _DELETE = object()
+#: A valid [[model.guide]] of the example (its moving plate's nodes, X held where Y < 0).
+_GUIDE = {"nodes": "SET1 21", "components": "1", "axis": "y", "max_mm": 0.0}
 
 ERRORS = [
     (("units",), "cm", "[model] units = 'cm' is not one of 'mm-t-s-N-MPa', 'm-kg-s-N-Pa', "
@@ -133,6 +142,19 @@ ERRORS = [
     (("moving", 0, "direction"), [0.0, 1.0], "[model] moving[0].direction must be an array "
                                              "of 3 numbers"),
     (("moving", 0, "pids"), [], "[model] moving[0].pids must be a non-empty array"),
+    (("guide",), {"nodes": "SET1 21"}, "[model] guide must be a non-empty array of tables"),
+    (("guide",), [dict(_GUIDE, components="17")], "[model] guide[0].components = '17': "
+                                                  "Nastran component digits 1-6"),
+    (("guide",), [dict(_GUIDE, components="11")], "each at most once"),
+    (("guide",), [dict(_GUIDE, axis="r")], "[model] guide[0].axis = 'r' is not one of 'x', "
+                                           "'y', 'z'"),
+    (("guide",), [{k: v for k, v in _GUIDE.items() if k != "max_mm"}],
+     "[model] guide[0]: give min_mm, max_mm or both"),
+    (("guide",), [dict(_GUIDE, min_mm=5.0)], "[model] guide[0]: min_mm = 5 must be below "
+                                             "max_mm = 0"),
+    (("guide",), [{k: v for k, v in _GUIDE.items() if k != "nodes"}],
+     "[model] guide[0]: missing key 'nodes'"),
+    (("guide",), [dict(_GUIDE, region=1)], "[model] guide[0]: unknown key 'region'"),
     (("aero", "use_deck"), True, "[model.aero]: give exactly one of corners_mm (four points) "
                                  "or use_deck = true"),
     (("aero", "corners_mm"), [[0, 0, 0]], "[model.aero] corners_mm must be an array of 4 "

@@ -23,6 +23,7 @@ from telewing.equivalence.wing import (
     identify_wing,
 )
 from telewing.flutter.wing import exposed_planform, wing_modal_basis
+from telewing.geometry.model import MIDPLANE_TOL_M
 from telewing.geometry.wing_mesh import build_wing_mesh
 from telewing.io.nastran import (
     MPC_SID,
@@ -55,6 +56,20 @@ FLUTTER = FlutterConfig(n_modes=6, n_span_panels=20, n_chord_panels=8, speed_min
 ALTITUDE_M = 10000.0
 
 
+def _wing_table(faces, nodes, positions_mm):
+    """The [model] table of the wing's deck (its written face and node set keys)."""
+    return {
+        "bdf": "wing.bdf", "units": "mm-t-s-N-MPa", "ignore": ["EIGRL"],
+        "spc": SPC_SID, "mpc": MPC_SID, "positions_mm": positions_mm,
+        "load": {"pressure_pa": 1.0, "surface": faces["lower_skin"]},
+        "focus": nodes["focus"], "n_modes": N_MODES, "base_state": "loaded",
+        "contact": [{"name": key, "slave": faces[f"contact_{key}_wing"],
+                     "master": faces[f"contact_{key}_middle"], "moving_side": "slave",
+                     "tie": [[1.0, 0.0, 0.0]]} for key in ("upper", "lower")],
+        "moving": [{"nodes": nodes["wing"], "direction": [0.0, 1.0, 0.0]}],
+    }
+
+
 @pytest.fixture(scope="module")
 def both(tmp_path_factory):
     config = Config()
@@ -71,18 +86,9 @@ def both(tmp_path_factory):
     folder = tmp_path_factory.mktemp("wing_user")
     (folder / "wing.bdf").write_text(deck_text(bdf, ["units: mm, t, s, N, MPa"]))
     f, n = written.face_sets, written.node_sets
-    table = {
-        "bdf": "wing.bdf", "units": "mm-t-s-N-MPa", "ignore": ["EIGRL"],
-        "spc": SPC_SID, "mpc": MPC_SID, "positions_mm": [0.0],
-        "load": {"pressure_pa": 1.0, "surface": f["lower_skin"]},
-        "focus": n["focus"], "n_modes": N_MODES, "base_state": "loaded",
-        "contact": [{"name": key, "slave": f[f"contact_{key}_wing"],
-                     "master": f[f"contact_{key}_middle"], "moving_side": "slave",
-                     "tie": [[1.0, 0.0, 0.0]]} for key in ("upper", "lower")],
-        "moving": [{"nodes": n["wing"], "direction": [0.0, 1.0, 0.0]}],
-        "identification": {"n_particles": SWARM.n_particles,
-                           "n_iterations": SWARM.n_iterations, "seed": SWARM.seed},
-    }
+    table = {**_wing_table(f, n, [0.0]),
+             "identification": {"n_particles": SWARM.n_particles,
+                                "n_iterations": SWARM.n_iterations, "seed": SWARM.seed}}
     planform = exposed_planform(config.geometry, e)
     corners = [[planform.x_le_m, planform.span_start_m, 0.0],
                [planform.x_le_m + planform.chord_m, planform.span_start_m, 0.0],
@@ -159,3 +165,59 @@ def test_user_path_gives_the_same_flutter_point(both):
     assert abs(mine.points.flutter_speed_mps / built_in.points.flutter_speed_mps - 1) < 1e-7
     assert abs(mine.points.flutter_frequency_hz / built_in.points.flutter_frequency_hz
                - 1) < 1e-7
+
+
+@pytest.fixture(scope="module")
+def guided(tmp_path_factory):
+    """The wing's deck with only the clamp in its SPC set; the chordwise guide inside the
+    fuselage as a [[model.guide]] (u_X = 0 on the wing's mid-plane nodes with Y < 0), so that it
+    stays in place while the wing slides: the user structure at position 500 mm must be the
+    built-in wing at e = 1500 mm."""
+    config = Config()
+    e0 = config.geometry.extension_min_m
+    wing = build_wing_mesh(config.wing_settings())
+    at0 = wing.at_extension(e0)
+    ref0 = build_reference_model(at0, config.supports.support_settings())
+    clamp, guide = ref0.supports.prescribed
+    lock = ref0.supports.constraints[-1]
+    model = StructuralModel(at0.mesh, ref0.dofmap, (clamp,), (lock,))
+    bdf, _ = build_bdf(model, N_MODES)
+    wing_nodes = at0.mesh.nodes_m[: at0.n_wing_nodes]
+    midplane = np.flatnonzero(np.abs(wing_nodes[:, 2]) <= MIDPLANE_TOL_M)
+    assert np.isin(ref0.dofmap.dofs(at0.mesh.node_sets["midplane_guide"], [0]), guide.dofs).all()
+    written = add_set_cards(bdf, model, {**at0.mesh.node_sets, "wing_midplane": midplane},
+                            at0.face_sets)
+    folder = tmp_path_factory.mktemp("wing_guided")
+    (folder / "wing.bdf").write_text(deck_text(bdf, ["units: mm, t, s, N, MPa"]))
+    f, n = written.face_sets, written.node_sets
+    table = {**_wing_table(f, n, [0.0, 500.0]),
+             "guide": [{"nodes": n["wing_midplane"], "components": "1", "axis": "y",
+                        "max_mm": 0.0}]}
+    settings = model_settings_from_toml(table, folder)
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        bulk = read_bulk_data(settings.bdf_path, settings.units, ignore=settings.ignore)
+    return wing, config, build_structure(bulk, settings)
+
+
+def test_a_guide_stays_in_place_while_the_wing_slides(guided):
+    wing, config, structure = guided
+    e = config.geometry.extension_min_m + 0.5
+    built = wing.at_extension(e)
+    ref = build_reference_model(built, config.supports.support_settings())
+    state = structure.at_position(0.5)
+    # the guide holds exactly the built-in guide's DOFs at this extension (fewer than at 1000)
+    expected = ref.dofmap.dofs(built.mesh.node_sets["midplane_guide"], [0])
+    held = state.prescribed[1].dofs
+    assert np.array_equal(np.sort(held), np.sort(expected)) and held.size > 0
+    assert held.size < structure.at_position(0.0).prescribed[1].dofs.size
+    static = reference_static(ref)
+    modes = reference_modes(ref, N_MODES, base_state=static)
+    user = contact_reference(state)
+    assert [int(s.closed.sum()) for s in user.static.interfaces] == \
+        [int(s.closed.sum()) for s in static.interfaces]
+    # measured: 1.0e-9 of the largest displacement here (1.9e-12 at position 0, first test);
+    # the frequencies agree to 1e-9
+    np.testing.assert_allclose(user.static.u, static.u, rtol=0,
+                               atol=1e-8 * np.abs(static.u).max())
+    np.testing.assert_allclose(user.modes.frequencies_hz, modes.frequencies_hz, rtol=1e-9)

@@ -30,6 +30,8 @@ from ..io.nastran import BulkModel, element_face_set, read_bulk_data
 from .settings import FaceSetRef, StructureSettings
 
 _PID = re.compile(r"^\S+ PID (\d+)$")
+#: A node on a guide's slab boundary is outside it (the built-in wing's guide: Y < 0) [m].
+GUIDE_TOL_M = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +92,8 @@ class UserStructure:
     load_faces : tuple of ndarray
         Faces of a pressure load (empty for a deck load set).
     focus_nodes : int ndarray, shape (n_focus,)
+    guide_nodes : tuple of int ndarray
+        The candidate nodes of each ``[[model.guide]]`` (settings' order).
     """
 
     bulk: BulkModel
@@ -101,6 +105,7 @@ class UserStructure:
     pair_faces: dict[str, tuple[np.ndarray, np.ndarray]]
     load_faces: tuple[np.ndarray, ...]
     focus_nodes: np.ndarray
+    guide_nodes: tuple[np.ndarray, ...] = ()
 
     @property
     def moving_nodes(self) -> np.ndarray:
@@ -147,8 +152,30 @@ class UserStructure:
             f = sum(pressure_load(nodes, self.dofmap, faces, s.load.pressure_pa)
                     for faces in self.load_faces)
         return StructureState(float(position_m), mesh, self.dofmap, self.k, self.m, couplings,
-                              (prescribed,), (rows, *ties), np.asarray(f, float),
-                              self.focus_nodes, self)
+                              (prescribed, *self.guided(position_m)), (rows, *ties),
+                              np.asarray(f, float), self.focus_nodes, self)
+
+    def guided(self, position_m: float) -> tuple[Prescribed, ...]:
+        """The ``[[model.guide]]`` supports at a position: per guide, u = 0 on its components
+        of the candidate nodes strictly inside its slab (docs/structure.md, "Guides").
+
+        Returns
+        -------
+        tuple of Prescribed
+            One per guide (empty DOF arrays where no candidate is inside).
+        """
+        nodes = self.nodes_at(position_m)
+        out = []
+        for i, (guide, cand) in enumerate(zip(self.settings.guides, self.guide_nodes,
+                                              strict=True)):
+            x = nodes[cand, guide.axis]
+            inside = cand[(x > guide.min_m + GUIDE_TOL_M) & (x < guide.max_m - GUIDE_TOL_M)]
+            try:
+                dofs = self.dofmap.dofs(inside, list(guide.components))
+            except ValueError as exc:
+                raise ValueError(f"[model] guide[{i}] ({guide.node_set}): {exc}") from None
+            out.append(Prescribed(np.asarray(dofs, np.int64), np.zeros(dofs.size)))
+        return tuple(out)
 
 
 def face_set(bulk: BulkModel, ref: FaceSetRef, what: str) -> FaceSet:
@@ -256,8 +283,10 @@ def build_structure(bulk: BulkModel, settings: StructureSettings) -> UserStructu
     dofmap = bulk.dof_map()
     k, m = assemble(bulk.mesh, dofmap)
     m = (m + bulk.point_mass_matrix(dofmap)).tocsr()
+    guides = tuple(_node_set(bulk, g.node_set, f"[model] guide[{i}]")
+                   for i, g in enumerate(settings.guides))
     return UserStructure(bulk, settings, dofmap, k.tocsr(), m, travel, pair_faces, load_faces,
-                         focus)
+                         focus, guides)
 
 
 def read_structure(settings: StructureSettings) -> UserStructure:

@@ -43,9 +43,9 @@ MOVING_SIDES = ("slave", "master")
 #: Face-set keys of a BulkModel that a pair or a load may name.
 FACE_SET_CARDS = ("BSURF", "BSURFS")
 
-_MODEL_KEYS = ("bdf", "units", "ignore", "spc", "mpc", "contact", "moving", "positions_mm",
-               "load", "focus", "n_modes", "n_correlation_modes", "base_state", "normal_axis",
-               "span_axis", "aero", "identification", "flutter")
+_MODEL_KEYS = ("bdf", "units", "ignore", "spc", "mpc", "contact", "moving", "guide",
+               "positions_mm", "load", "focus", "n_modes", "n_correlation_modes", "base_state",
+               "normal_axis", "span_axis", "aero", "identification", "flutter")
 _AERO_KEYS = ("corners_mm", "use_deck", "caero_id", "n_chord", "n_span", "moves", "airfoil",
               "spline_nodes", "altitude_m", "density_kgm3", "sound_speed_mps")
 
@@ -106,6 +106,33 @@ class MovingPart:
     node_set: str | None
     pids: tuple[int, ...]
     direction: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Guide:
+    """A support fixed in space while parts slide through it (``[[model.guide]]``): at every
+    position, the components ``components`` of the nodes of ``node_set`` that lie strictly
+    inside the slab ``min_m < x[axis] < max_m`` (coordinates at that position) are held at
+    zero. The built-in wing's chordwise guide inside the fuselage is one: u_X = 0 on the wing's
+    mid-plane nodes with Y < 0 (docs/structure.md, "Guides").
+
+    Attributes
+    ----------
+    node_set : str
+        A node set of the deck (``"SET1 40"``): the candidate nodes.
+    components : tuple of int
+        0-based DOF components (0-2 translations, 3-5 rotations); Nastran's 1-6 in the file.
+    axis : int
+        Global axis (0, 1, 2) of the slab.
+    min_m, max_m : float
+        The slab's bounds in basic coordinates [m]; -inf / inf where the file gives none.
+    """
+
+    node_set: str
+    components: tuple[int, ...]
+    axis: int
+    min_m: float
+    max_m: float
 
 
 @dataclass(frozen=True)
@@ -207,6 +234,9 @@ class StructureSettings:
         The SPC and MPC sets of the supports (RBE2 / RBE3 always apply).
     contact : tuple of ContactPair
     moving : tuple of MovingPart
+    guides : tuple of Guide
+        Supports fixed in space (``[[model.guide]]``), applied at every position to the nodes
+        inside them.
     positions_m : tuple of float
         Morph positions: translation of the moving parts along their directions [m]; 0 the
         deck's geometry. The first is the reference position (contact reference,
@@ -244,6 +274,7 @@ class StructureSettings:
     aero: AeroSurfaceSettings | None = None
     identification: IdentificationSettings = field(default_factory=IdentificationSettings)
     flutter: FlutterConfig = field(default_factory=FlutterConfig)
+    guides: tuple[Guide, ...] = ()
 
 
 def _face_set(where: str, value) -> FaceSetRef:
@@ -269,16 +300,25 @@ def _face_set(where: str, value) -> FaceSetRef:
                       f"table {{ faces = [[eid, face], ...] }}, got {type_name(value)} {value!r}")
 
 
-def _contact(where: str, value) -> tuple[ContactPair, ...]:
+def _tables(where: str, value, array: str, allowed: tuple[str, ...],
+            required: tuple[str, ...]):
+    """``(name, table)`` of every table of an array of tables (``[[model.<array>]]``), each
+    checked for unknown and missing keys."""
     if not isinstance(value, list) or not value:
-        raise ConfigError(f"{where} must be a non-empty array of tables ([[model.contact]])")
-    out = []
+        raise ConfigError(f"{where} must be a non-empty array of tables ([[model.{array}]])")
     for i, t in enumerate(value):
         w = f"{where}[{i}]"
-        table_keys(w, t, ("name", "slave", "master", "moving_side", "tie"))
-        for key in ("name", "slave", "master"):
+        table_keys(w, t, allowed)
+        for key in required:
             if key not in t:
                 raise ConfigError(f"{w}: missing key {key!r}")
+        yield w, t
+
+
+def _contact(where: str, value) -> tuple[ContactPair, ...]:
+    out = []
+    for w, t in _tables(where, value, "contact", ("name", "slave", "master", "moving_side",
+                                                   "tie"), ("name", "slave", "master")):
         ties = t.get("tie", [])
         if not isinstance(ties, list):
             raise ConfigError(f"{w}.tie must be an array of unit vectors, got {type_name(ties)}")
@@ -296,17 +336,11 @@ def _contact(where: str, value) -> tuple[ContactPair, ...]:
 
 
 def _moving(where: str, value) -> tuple[MovingPart, ...]:
-    if not isinstance(value, list) or not value:
-        raise ConfigError(f"{where} must be a non-empty array of tables ([[model.moving]])")
     out = []
-    for i, t in enumerate(value):
-        w = f"{where}[{i}]"
-        table_keys(w, t, ("nodes", "pids", "direction"))
+    for w, t in _tables(where, value, "moving", ("nodes", "pids", "direction"), ("direction",)):
         if ("nodes" in t) == ("pids" in t):
             raise ConfigError(f"{w}: give exactly one of 'nodes' (a node set) or 'pids' "
                               f"(element property ids)")
-        if "direction" not in t:
-            raise ConfigError(f"{w}: missing key 'direction'")
         pids = t.get("pids", [])
         if "pids" in t and (not isinstance(pids, list) or not pids):
             raise ConfigError(f"{w}.pids must be a non-empty array of integers, got {pids!r}")
@@ -314,6 +348,30 @@ def _moving(where: str, value) -> tuple[MovingPart, ...]:
             node_set=string_value(f"{w}.nodes", t["nodes"]) if "nodes" in t else None,
             pids=tuple(int_value(f"{w}.pids", p) for p in pids),
             direction=vector_value(f"{w}.direction", t["direction"], unit=True)))
+    return tuple(out)
+
+
+def _guides(where: str, value) -> tuple[Guide, ...]:
+    out = []
+    for w, t in _tables(where, value, "guide", ("nodes", "components", "axis", "min_mm",
+                                                 "max_mm"), ("nodes", "components", "axis")):
+        comps = string_value(f"{w}.components", t["components"])
+        if not comps or any(c not in "123456" for c in comps) or len(set(comps)) != len(comps):
+            raise ConfigError(f"{w}.components = {comps!r}: Nastran component digits 1-6 "
+                              f"(1-3 translations, 4-6 rotations), each at most once, e.g. '1'")
+        if "min_mm" not in t and "max_mm" not in t:
+            raise ConfigError(f"{w}: give min_mm, max_mm or both (the slab, fixed in space, "
+                              f"inside which the guide holds the nodes)")
+        lo = (1e-3 * number_value(f"{w}.min_mm", t["min_mm"], _META["position_mm"])
+              if "min_mm" in t else -np.inf)
+        hi = (1e-3 * number_value(f"{w}.max_mm", t["max_mm"], _META["position_mm"])
+              if "max_mm" in t else np.inf)
+        if not lo < hi:
+            raise ConfigError(f"{w}: min_mm = {1e3 * lo:g} must be below max_mm = {1e3 * hi:g}")
+        out.append(Guide(node_set=string_value(f"{w}.nodes", t["nodes"]),
+                         components=tuple(sorted(int(c) - 1 for c in comps)),
+                         axis=AXES[string_value(f"{w}.axis", t["axis"], tuple(AXES))],
+                         min_m=lo, max_m=hi))
     return tuple(out)
 
 
@@ -485,6 +543,7 @@ def model_settings_from_toml(table: dict, base_dir) -> StructureSettings:
         mpc_id=int_value(f"{w} mpc", table["mpc"]) if "mpc" in table else None,
         contact=_contact(f"{w} contact", table["contact"]),
         moving=_moving(f"{w} moving", table["moving"]), positions_m=pos_m,
+        guides=_guides(f"{w} guide", table["guide"]) if "guide" in table else (),
         load=_load(f"{w} load", table["load"]),
         focus=string_value(f"{w} focus", table["focus"]) if "focus" in table else None,
         n_modes=n_modes, n_correlation_modes=n_corr,

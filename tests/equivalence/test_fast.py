@@ -235,9 +235,9 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
     u_chunks = fm.output_displacements(PARAMS)
     assert len(seen) == len(PARAMS) and all(c.all() for c in seen)
     assert np.all(np.linalg.norm(u_chunks - u_pcg, axis=1) <= 1e-12 * np.linalg.norm(u_pcg, axis=1))
-    monkeypatch.setattr(fast, "KRYLOV_TOL", 0.0)
     seen.clear()
-    u_fallback = fm.output_displacements(PARAMS)
+    u_fallback = replace(fm, _solver=replace(fm._solver, krylov_tol=0.0)).output_displacements(
+        PARAMS)
     assert len(seen) == len(PARAMS) and not any(c.any() for c in seen)
     np.testing.assert_array_equal(u_fallback, u_wood)
 

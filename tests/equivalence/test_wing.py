@@ -109,7 +109,10 @@ def test_rod_model_has_the_reference_supports(reference):
         np.testing.assert_array_equal(a.dofs, b.dofs)
 
 
-def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
+def test_fast_path_equals_the_assembled_rod_model(reference, fitness, monkeypatch):
+    import telewing.equivalence.rod_fit as rod_fit
+
+    monkeypatch.setattr(rod_fit, "SWARM_KRYLOV_TOL", 1e-8)  # the exact path (default 1e-5)
     ref, _ = reference
     fast = fitness.fast
     assert fast.update == "woodbury" and not fast.distorted_blocks
@@ -142,6 +145,29 @@ def test_fast_path_equals_the_assembled_rod_model(reference, fitness):
                                atol=1e-10 * np.abs(u_wood[:, out]).max())
     with pytest.raises(ValueError, match="max_length_m"):
         fast.output_displacements([[1e9, 1.0 * MM, 10.5]])
+
+
+def test_the_swarm_tolerance_moves_the_fitness_by_little(reference):
+    """The large-interface route's PCG to 1e-5 (the swarm's, rod_fit.SWARM_KRYLOV_TOL) against
+    1e-8: the fitness of random sets in the search box and of stiff long-rod sets agrees to
+    1e-8 (measured at most 2.7e-9 over 50 sets here, 1.6e-9 on medium; docs/equivalence.md,
+    "Accuracy the swarm needs"), with about half the products with S_JJ."""
+    import telewing.equivalence.rod_fit as rod_fit
+
+    ref, u = reference
+    loose = prepare_wing_fitness(ref, u, IdentificationSettings(output="solve"))
+    assert loose.fast.krylov and loose.fast._solver.krylov_tol == rod_fit.SWARM_KRYLOV_TOL
+    tight = replace(loose.fast, _solver=replace(loose.fast._solver, krylov_tol=1e-8))
+    rng = np.random.default_rng(1)
+    b = IdentificationSettings().bounds
+    params = np.column_stack([10.0 ** rng.uniform(*np.log10(b.youngs_modulus_pa), 12),
+                              rng.uniform(*b.gap_m, 12), rng.uniform(*b.length_coefficient, 12)])
+    params = np.vstack([PARAMS, params, [[263e9, 1e-3, 7.82], [1e12, 1e-3, 10.0]]])
+    f_loose = loose(params)
+    f_tight = np.array(replace(loose, fast=tight)(params))
+    assert np.all(np.isfinite(f_tight))
+    np.testing.assert_allclose(f_loose, f_tight, rtol=0, atol=1e-8)
+    assert np.max(np.abs(f_loose - f_tight)) > 0.0  # the tolerance does act
 
 
 def test_identification_improves_fitness_and_is_repeatable(reference, fitness):

@@ -128,9 +128,11 @@ OUTPUTS = ("auto", "dense", "solve")
 CONDENSATIONS = ("auto", "solves", "pardiso")
 #: ``"auto"`` keeps the dense ``Q_oJ`` up to this many entries (1 GiB), beyond it solves.
 DENSE_OUTPUT_MAX_ENTRIES = 2**27
-#: Relative interface residual the deflated PCG must reach (with the dense S_JJ); the columns
-#: that do not reach it go to the Woodbury update. Every solution is then checked against
-#: :data:`WOODBURY_RESIDUAL` like a Woodbury one.
+#: Relative interface residual the deflated PCG must reach by default (with the dense S_JJ);
+#: the columns that do not reach it go to the Woodbury update. Every PCG solution is then
+#: checked against the full system to the same tolerance (``krylov_tol`` of
+#: :func:`prepare_fast_model`; the identification's swarm uses a looser one,
+#: :data:`telewing.equivalence.rod_fit.SWARM_KRYLOV_TOL`).
 KRYLOV_TOL = 1.0e-8
 #: Deflated PCG before the Woodbury update: ``"auto"`` = with ``output="solve"`` (large
 #: interfaces; keeps S_JJ next to its regularised inverse).
@@ -317,12 +319,16 @@ class WoodburyUpdate:
     full_residual : bool
         Check solutions against the full sparse system (``output="solve"``) instead of the
         dense ``S_JJ``.
+    krylov_tol : float
+        Relative interface residual of a PCG solution (checked against the full system); the
+        Woodbury update's solutions are refined to :data:`WOODBURY_RESIDUAL` whatever it is.
     """
 
     inverse: RegularisedInverse
     start: tuple[np.ndarray, np.ndarray] | None
     full_residual: bool
     n_null: int = 0
+    krylov_tol: float = KRYLOV_TOL
     name = "woodbury"
 
     @property
@@ -412,13 +418,13 @@ class WoodburyUpdate:
                     + rod_forces([part[c] for c in which], x, False))
 
         x, conv = deflated_cg.solve(apply_k, self.inverse.times, z, images, rhs,
-                                    tol=KRYLOV_TOL)
+                                    tol=self.krylov_tol)
         if conv.any():
             loc = np.nonzero(conv)[0]
             c = cols[loc]
             r, ur = system.residual(rods, c, rhs[:, loc], x[:, loc], self.full_residual)
-            good = np.linalg.norm(r, axis=0) <= WOODBURY_RESIDUAL * np.linalg.norm(rhs[:, loc],
-                                                                                    axis=0)
+            tol = max(self.krylov_tol, WOODBURY_RESIDUAL)
+            good = np.linalg.norm(r, axis=0) <= tol * np.linalg.norm(rhs[:, loc], axis=0)
             u_j[:, c[good]] = x[:, loc[good]]
             if u_r is not None and ur is not None:
                 u_r[:, c[good]] = ur[:, good]
@@ -699,7 +705,8 @@ def _choose_paths(output: str, condensation: str, n_output: int, n_j: int, n_r: 
 
 def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceSystem,
                       u_p_rows, blas_threads: int | None,
-                      deflation_modes: int = DEFLATION_MODES) -> InterfaceSolver:
+                      deflation_modes: int = DEFLATION_MODES,
+                      krylov_tol: float = KRYLOV_TOL) -> InterfaceSolver:
     """The interface solver of ``update`` (the one place where it is chosen).
 
     ``"woodbury"`` forms the regularised inverse ``A^-1`` of ``S_JJ`` (in ``S_JJ``'s memory
@@ -729,7 +736,7 @@ def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceS
         z = np.linalg.qr(np.hstack([inverse.null_part, soft]))[0]
         start = (z, symmetric_matmul(schur, z))
     return WoodburyUpdate(inverse, start, full_residual=output == "solve",
-                          n_null=inverse.null_part.shape[1])
+                          n_null=inverse.null_part.shape[1], krylov_tol=krylov_tol)
 
 
 def _parameter_dofs(mesh: Mesh, dofmap: DofMap, interfaces, distorted, max_length_m,
@@ -791,6 +798,7 @@ def prepare_fast_model(
     condensation: str = "auto",
     krylov: str = "auto",
     deflation_modes: int = DEFLATION_MODES,
+    krylov_tol: float = KRYLOV_TOL,
 ) -> FastRodModel:
     """One-time set-up of the fast evaluation (factorization and interface Schur complement).
 
@@ -850,12 +858,19 @@ def prepare_fast_model(
     deflation_modes : int
         With deflated PCG: the softest modes of ``A = S_JJ + P`` added to its basis (at most
         ``n_j // 40``; 0: only the null space of ``S_JJ``).
+    krylov_tol : float
+        With deflated PCG: the relative interface residual its solutions must reach (in
+        [1e-8, 1e-3]; default :data:`KRYLOV_TOL`). Looser is cheaper: 1e-5 needs one inner
+        PCG solve instead of two and moves the fitness by at most 2.7e-9 (measured,
+        docs/equivalence.md, "Accuracy the swarm needs").
 
     Returns
     -------
     FastRodModel
     """
     _check_choices(update, output, condensation, krylov)
+    if not 1e-8 <= krylov_tol <= 1e-3:
+        raise ValueError(f"fast rod model: krylov_tol must be in [1e-8, 1e-3], got {krylov_tol}")
     interfaces = tuple(interfaces)
     shift = shift_directions(mesh.n_nodes, interfaces)
     fixed_blocks, distorted = _rod_free_blocks(mesh, shift, move_elements, update, max_gap_m)
@@ -896,7 +911,7 @@ def prepare_fast_model(
     solver = _interface_solver(
         update, krylov, output, system,
         lambda: _regularisation_rows(system.t_sj, s_of, dofmap, mesh.nodes_m, interfaces),
-        blas_threads, deflation_modes)
+        blas_threads, deflation_modes, krylov_tol)
     log.debug("fast rod model: %d interface DOFs, %d focus DOFs; update %s%s, output %s, "
               "condensation %s, backend %s", j_free.size, output_dofs.size, solver.name,
               " with deflated PCG" if solver.krylov else "", output, condensation, cond.backend)

@@ -22,6 +22,13 @@ from .identify import IdentificationResult, ParameterBounds, identify
 from .pso import PSOSettings, SwarmState
 from .rods import DEFAULT_AREA_M2, RodInterface, RodParameters
 
+#: Relative interface residual of the swarm's PCG solutions on the large-interface route
+#: (``krylov_tol`` of :func:`telewing.equivalence.fast.prepare_fast_model`): one inner PCG solve
+#: instead of two, half the products with the interface matrices, and the fitness within
+#: 2.7e-9 of the 1e-8 solution (measured on the coarse and medium wing; docs/equivalence.md,
+#: "Accuracy the swarm needs"). The swarm's decisions compare fitness values that differ by far
+#: more; the identified set is then solved directly for the correlation.
+SWARM_KRYLOV_TOL = 1.0e-5
 #: Forms of the wing-side move (:mod:`telewing.equivalence.wing`, module notes).
 WING_SIDE_MOVES = ("offset_rods", "surface_nodes")
 
@@ -145,7 +152,7 @@ def prepare_rod_fitness(mesh: Mesh, dofmap: DofMap, interfaces: Sequence[RodInte
         mesh, dofmap, interfaces, f, out, prescribed, constraints, area_m2=settings.area_m2,
         max_gap_m=b.gap_m[1], move_elements=settings.wing_side_move == "surface_nodes",
         max_length_m=b.gap_m[1] * b.length_coefficient[1], update=settings.update,
-        output=settings.output,
+        output=settings.output, krylov_tol=SWARM_KRYLOV_TOL,
     )
     return RodFitness(fast, u_exact[out], settings.measure, time.perf_counter() - t0)
 

@@ -88,7 +88,7 @@ def run(example, tmp_path_factory):
     return out, printed
 
 
-def test_every_file_is_written_listed_and_readable(run):
+def test_every_file_is_written_listed_and_readable(run, optional_available):
     import matplotlib.image
 
     out, printed = run
@@ -103,6 +103,8 @@ def test_every_file_is_written_listed_and_readable(run):
             "static_error.png", "flutter_vs_position.png", "vtu/reference_p0.vtu",
             *(f"{kind}_{t}.png" for kind in ("vg", "vf") for t in tags),
             *(f"vtu/equivalent_{t}.vtu" for t in tags)}
+    if optional_available("pynastran"):  # the rod model's Nastran decks (docs/nastran.md)
+        want |= {f"nastran/equivalent_{t}.bdf" for t in tags}
     assert on_disk == want
     for name in on_disk:
         if name.endswith(".png"):

@@ -34,6 +34,8 @@ FILE_DESCRIPTIONS = (
     ("vf_", "V-f diagram"),
     ("vtu/reference_", "ParaView: contact reference (static fields, contact state, modes)"),
     ("vtu/equivalent_", "ParaView: rod model (mesh with the rods, static field, modes)"),
+    ("nastran/equivalent_", "Nastran deck of the rod model (MSC / NX: SOL 145 with the flutter "
+                            "set-up, SOL 103 without [model.aero]; mm, t, s, N, MPa)"),
     ("report.md", "this report"),
     ("manifest.json", "the files of this run"),
 )

@@ -1,7 +1,9 @@
 """Writing the outputs of a user's structure run into its run folder (docs/structure.md,
 "telewing run").
 
-Order: the VTU files, the tables (``flutter.csv``, ``frequencies.csv``, ``correlation.json``,
+Order: the VTU files, the Nastran deck of the rod model at every position
+(``nastran/equivalent_p<mm>.bdf``, :func:`write_structure_decks`; skipped with a warning
+without pyNastran), the tables (``flutter.csv``, ``frequencies.csv``, ``correlation.json``,
 ``mac.csv``, ``convergence.csv``, ``static_error.csv``), the figures
 (:mod:`telewing.report.structure_plots`), ``report.md``
 (:mod:`telewing.report.structure_report`) and last ``summary.json``, each atomically, so a
@@ -14,7 +16,7 @@ manifest with ``"complete": false``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..io.identify_files import (
@@ -49,7 +51,46 @@ def _relative(folder: Path, path: Path) -> str:
     return Path(path).resolve().relative_to(folder.resolve()).as_posix()
 
 
-def _write_files(run: StructureRun, structure, out: Path, seconds: float) -> list[Path]:
+#: The folder of the Nastran decks in a run folder.
+NASTRAN_FOLDER = "nastran"
+
+
+def write_structure_decks(out_dir, structure, states: Sequence, state0=None) -> list[Path]:
+    """The Nastran deck of the rod model at every position, ``nastran/equivalent_p<mm>.bdf``
+    (SOL 145 with ``[model.aero]``, else SOL 103; mm-t-s-N-MPa;
+    :func:`telewing.io.nastran.structure_deck.write_structure_deck`).
+
+    Parameters
+    ----------
+    out_dir : path
+        The run folder (``nastran/`` is created in it).
+    structure : UserStructure
+    states : sequence of EquivalentSolution
+        The rod model of every position (``ChainResult.states``).
+    state0 : StructureState, optional
+        The structure at one of those positions, already built (the first's); the others are
+        built with :meth:`~telewing.structure.model.UserStructure.at_position`.
+
+    Returns
+    -------
+    list of Path
+    """
+    from ..io.nastran.structure_deck import structure_deck_name, write_structure_deck
+
+    folder = Path(out_dir) / NASTRAN_FOLDER
+    folder.mkdir(exist_ok=True)
+    written = []
+    for eq in states:
+        state = (state0 if state0 is not None and state0.position_m == eq.position_m
+                 else structure.at_position(eq.position_m))
+        written.append(write_structure_deck(folder / structure_deck_name(eq.position_m),
+                                            state, eq))
+    return written
+
+
+def _write_files(run: StructureRun, structure, out: Path, seconds: float,
+                 say: Callable[[str], None]) -> list[Path]:
+    from ..io.nastran import pynastran_missing
     from ..report.structure_plots import write_structure_figures
     from ..report.structure_report import write_structure_report
 
@@ -57,6 +98,14 @@ def _write_files(run: StructureRun, structure, out: Path, seconds: float) -> lis
     corr = result.correlation
     p0 = result.reference.position_m
     written = write_structure_vtus(out, result, structure, list(run.state0.couplings.values()))
+    skipped = []
+    missing = pynastran_missing()  # optional (docs/nastran.md): the rest is written without it
+    if missing is None:
+        written += write_structure_decks(out, structure, result.states, run.state0)
+    else:
+        skipped.append(f"Nastran decks of the rod model ({NASTRAN_FOLDER}/equivalent_p*.bdf) "
+                       f"not written: {missing}")
+        say(f"warning: {skipped[-1]}")
     rows = flutter_rows(result)
     if rows:
         written.append(write_text(out / "flutter.csv", flutter_csv_text(rows)))
@@ -71,6 +120,7 @@ def _write_files(run: StructureRun, structure, out: Path, seconds: float) -> lis
     written += write_structure_figures(result, structure, rows, out)
     record = structure_record(result, structure, deck_sha256=run.deck_sha256, seconds=seconds,
                               reused=run.reused, wall_s=run.wall_s, resumed_at=run.resumed_at)
+    record["warnings"] += skipped
     names = [_relative(out, p) for p in written]
     written.append(write_structure_report(out / "report.md", record, names))
     record["files"] = sorted({*names, "report.md", STRUCTURE_SUMMARY, MANIFEST})
@@ -91,7 +141,8 @@ def write_structure_outputs(run: StructureRun, structure, out_dir, *, seconds: f
     seconds : float
         Wall time of the run so far [s] (``summary.json``, ``report.md``).
     progress : callable, optional
-        ``progress(message)``: one line when stale files were removed.
+        ``progress(message)``: one line when stale files were removed, one when the Nastran
+        decks are skipped (no pyNastran).
     """
     say = progress or (lambda message: None)
     out = Path(out_dir)
@@ -100,7 +151,7 @@ def write_structure_outputs(run: StructureRun, structure, out_dir, *, seconds: f
     previous = previous_files(out, manifest)
     before = set(output_files(out))
     try:
-        written = _write_files(run, structure, out, seconds)
+        written = _write_files(run, structure, out, seconds, say)
     except BaseException:
         present = set(output_files(out))
         write_manifest(out, key, (set(previous) & present) | (present - before),

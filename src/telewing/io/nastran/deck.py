@@ -1,6 +1,7 @@
-"""The deck as a whole: the pyNastran ``BDF`` of a model (executive and case control, structure,
-modes, flutter) and its text in large fields, in either dialect (the deck of a morph state and
-its atomic write: :mod:`.equivalent`)."""
+"""The deck as a whole: the pyNastran ``BDF`` of a model (executive and case control, structure
+with its point masses, modes, flutter) and its text in large fields, in either dialect (the
+deck of a morph state and its atomic write: :mod:`.equivalent`; of a user's structure:
+:mod:`.structure_deck`)."""
 
 from __future__ import annotations
 
@@ -32,6 +33,7 @@ from .model import (
     StructuralModel,
 )
 from .structure_cards import add_structure
+from .units import MM_PER_M, T_PER_KG, TMM2_PER_KGM2
 
 #: How to get the optional Nastran writer (docs/nastran.md), as install.sh does it. pyNastran
 #: 1.4.1, its latest release, declares ``numpy < 2`` and ``scipy < 2``, which would downgrade
@@ -157,10 +159,14 @@ def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None 
     the alter of :func:`~telewing.io.nastran.flutter_cards.loop_alter` and MAXLINES in its case
     control (docs/nastran.md, "More than 100 loops").
 
+    The model's point masses (``StructuralModel.point_masses``) are CONM2 cards
+    (:func:`add_point_masses`; MSC dialect only).
+
     Returns
     -------
     (BDF, dict)
-        The model and its card counts (:func:`add_structure`, :func:`add_flutter`).
+        The model and its card counts (:func:`add_structure`, MSC: ``conm2``,
+        :func:`add_flutter`).
     """
     _check_dialect(dialect)
     bdf = _bdf_class()(debug=None)
@@ -185,6 +191,7 @@ def build_bdf(model: StructuralModel, n_modes: int, flutter: FlutterDeck | None 
         cases.append("  DISPLACEMENT(PLOT) = ALL")
     bdf.case_control_deck = CaseControlDeck(cases)
     counts = add_structure(bdf, model)
+    counts["conm2"] = add_point_masses(bdf, model, counts["elements"] + 1)
     bdf.add_eigrl(EIGRL_SID, nd=int(n_modes), norm="MASS",
                   comment="lowest modes, mass-normalised")
     bdf.add_param("COUPMASS", [1])
@@ -205,6 +212,9 @@ def _build_bdf_nastran95(bdf, model: StructuralModel, n_modes: int,
     control are kept as plain lines in ``bdf.executive_control_lines`` and
     ``bdf.case_control_lines`` (:func:`deck_text` prints them; pyNastran's case-control object
     is not used)."""
+    if model.point_masses is not None and model.point_masses.n_masses:
+        raise ValueError("the NASTRAN-95 dialect writes no point masses (CONM2); the model has "
+                         f"{model.point_masses.n_masses}")
     kinds = {b.kind for b in model.mesh.blocks} - set(NASTRAN95_KINDS)
     if kinds and not matrix_input:
         raise ValueError(f"the NASTRAN-95 dialect writes shells and rods only; the model has "
@@ -246,6 +256,55 @@ def _build_bdf_nastran95(bdf, model: StructuralModel, n_modes: int,
     bdf.case_control_lines = cases
     bdf.case_control_deck = None
     return bdf, counts
+
+
+def add_point_masses(bdf, model: StructuralModel, first_eid: int) -> int:
+    """Add a CONM2 card per point mass of ``model`` (deck units); returns their count.
+
+    CID = 0: the offset X1-X3 [mm] from the GRID to the centre of gravity and the inertia
+    about the centre of gravity [t mm^2] in basic axes, as
+    :class:`telewing.fem.point_masses.PointMasses` holds them; Nastran's I21, I31, I32 are
+    minus the off-diagonal terms of that tensor (``[[I11, -I21, -I31], [-I21, I22, -I32],
+    [-I31, -I32, I33]]``). The element ids are the masses' labels (a user's CONM2 EIDs) when
+    they are distinct and all at least ``first_eid``, so that they clash with no element of the
+    deck; otherwise they are numbered from ``first_eid`` and the comment names the labels
+    (the order of the masses is kept either way).
+
+    Parameters
+    ----------
+    bdf : pyNastran.bdf.bdf.BDF
+    model : StructuralModel
+        ``point_masses`` (None or empty: nothing is written).
+    first_eid : int
+        The lowest element id that no element of the deck has.
+
+    Returns
+    -------
+    int
+    """
+    pm = model.point_masses
+    if pm is None or pm.n_masses == 0:
+        return 0
+    labels = np.asarray(pm.labels, np.int64)
+    keep = bool(labels.min() >= first_eid and np.unique(labels).size == labels.size)
+    eids = labels if keep else first_eid + np.arange(pm.n_masses)
+    grids = model.node_grid_ids[pm.nodes]
+    offset_mm = pm.offset_m * MM_PER_M
+    j = pm.inertia_kgm2 * TMM2_PER_KGM2
+    comment = ("point masses (CONM2, CID 0): mass [t], offset X1-X3 [mm] from the GRID to "
+               "the centre of gravity, inertia about it [t mm^2], basic axes; "
+               + ("EIDs as in the source deck" if keep else
+                  f"renumbered from {first_eid} (the source's EIDs "
+                  f"{', '.join(map(str, labels[:6]))}{', ...' if labels.size > 6 else ''} are "
+                  f"not all distinct and above the deck's element ids)"))
+    for k in range(pm.n_masses):
+        i = j[k]
+        bdf.add_conm2(int(eids[k]), int(grids[k]), float(pm.mass_kg[k] * T_PER_KG), cid=0,
+                      X=[float(v) for v in offset_mm[k]],
+                      I=[float(v) for v in (i[0, 0], -i[1, 0], i[1, 1], -i[2, 0], -i[2, 1],
+                                            i[2, 2])],
+                      comment=comment if k == 0 else "")
+    return int(pm.n_masses)
 
 
 #: NASTRAN-95 eigenvalue methods the dialect writes (EIGR).

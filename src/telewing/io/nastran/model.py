@@ -15,6 +15,7 @@ from ...fem.dofs import DofMap
 from ...fem.kinds import ELEMENT_KINDS
 from ...fem.materials import IsotropicMaterial
 from ...fem.mesh import Mesh
+from ...fem.point_masses import PointMasses
 
 #: Nastran element card of each telewing element kind (:attr:`ElementKind.nastran_card
 #: <telewing.fem.kinds.ElementKind.nastran_card>`).
@@ -79,7 +80,10 @@ class StructuralModel:
         Single-point constraints (zero values only: the deck has no enforced motion).
     constraints : tuple of LinearConstraints
         Homogeneous multipoint constraints; row r becomes one MPC with ``slave_dofs[r]``
-        dependent.
+        dependent and the row's coefficients as they are. A row of translations only reads the
+        same in any length unit; a row that mixes translations and rotations (an RBE2 or RBE3
+        of a user's deck) must give its rotation coefficients per deck length unit
+        (:func:`telewing.io.nastran.structure_deck.deck_constraints`).
     rods : tuple of RodSet
     prescribed_names, constraint_names : tuple of str
         Labels written as comments before the cards of each entry (optional).
@@ -87,6 +91,9 @@ class StructuralModel:
         GRID id of each node (distinct, > 0); default node ``i`` is GRID ``i + 1``. Offset rod
         ends are numbered after the largest. NASTRAN-95 orders its degrees of freedom by GRID
         id, which sets the profile of its matrices (:mod:`.matrices`).
+    point_masses : PointMasses, optional
+        Concentrated masses at nodes (a user's CONM2, SI, global axes), written as CONM2
+        (:func:`telewing.io.nastran.deck.build_bdf`); None or empty: none (the wing).
     """
 
     mesh: Mesh
@@ -97,6 +104,7 @@ class StructuralModel:
     prescribed_names: tuple[str, ...] = ()
     constraint_names: tuple[str, ...] = ()
     grid_ids: np.ndarray | None = None
+    point_masses: PointMasses | None = None
 
     def __post_init__(self) -> None:
         if self.grid_ids is None:
@@ -121,6 +129,35 @@ class StructuralModel:
         return int(self.node_grid_ids.max(initial=0)) + 1
 
 
+def offset_rod_sets(rod_sets, names, rod_nodes_m: np.ndarray, youngs_modulus_pa: float,
+                    area_m2: float) -> tuple[RodSet, ...]:
+    """The deck's rod sets of a rod-equivalent model: one :class:`RodSet` per interface that
+    has rods, its ends on the shifted coordinates (offset rods), massless.
+
+    Parameters
+    ----------
+    rod_sets : sequence of telewing.equivalence.rods.RodSet
+        The rods of each interface (``node_pairs`` (wing-side node, middle-part node)).
+    names : sequence of str
+        The interfaces' names (``"rods, <name> interface"`` in the deck's comments).
+    rod_nodes_m : ndarray, shape (n_nodes, 3)
+        Node coordinates with the moved nodes shifted by h
+        (:func:`telewing.equivalence.rods.shifted_nodes`) [m].
+    youngs_modulus_pa : float
+        E of the rods [Pa] (nu = 0, density 0).
+    area_m2 : float
+        Rod area [m^2].
+
+    Returns
+    -------
+    tuple of RodSet
+    """
+    material = IsotropicMaterial(youngs_modulus_pa, 0.0, 0.0, "rods")
+    return tuple(RodSet(rs.node_pairs, rod_nodes_m[rs.node_pairs], area_m2, material,
+                        f"rods, {name} interface")
+                 for name, rs in zip(names, rod_sets, strict=True) if rs.n_rods)
+
+
 def equivalent_structure(eq) -> StructuralModel:
     """The rod-equivalent model of the wing as a :class:`StructuralModel`.
 
@@ -130,10 +167,8 @@ def equivalent_structure(eq) -> StructuralModel:
         Continuum ``eq.mesh``, rods on ``eq.rod_nodes_m`` (massless, modulus E, area A),
         the clamp, the chordwise limiter and the spanwise lock of ``eq.supports``.
     """
-    material = IsotropicMaterial(eq.parameters.youngs_modulus_pa, 0.0, 0.0, "rods")
-    rods = tuple(RodSet(rs.node_pairs, eq.rod_nodes_m[rs.node_pairs], eq.area_m2, material,
-                        f"rods, {itf.name} interface")
-                 for itf, rs in zip(eq.interfaces, eq.rod_sets, strict=True) if rs.n_rods)
+    rods = offset_rod_sets(eq.rod_sets, [itf.name for itf in eq.interfaces], eq.rod_nodes_m,
+                           eq.parameters.youngs_modulus_pa, eq.area_m2)
     s = eq.supports.settings
     keys = list(eq.couplings)
     pnames = ["clamp: translations of the middle part's inner end face"]
@@ -215,6 +250,65 @@ class FlutterDeck:
         return np.asarray(self.speeds_mps, dtype=float) / self.sound_speed_mps
 
 
+def not_represented(flutter_config) -> tuple[str, ...]:
+    """The settings of ``[flutter]`` (or ``[model.flutter]``) that a SOL 145 deck cannot
+    represent, one warning each (docs/nastran.md, "What the deck does not represent")."""
+    c = flutter_config
+    missing = []
+    if c.faces != "both":
+        missing.append(f"faces = {c.faces!r}: Nastran's CAERO5 piston theory wets both faces; "
+                       f"the deck is for both faces")
+    if not c.aero_damping:
+        missing.append("aero_damping = false: Nastran's piston theory always keeps the "
+                       "aerodynamic damping (w_t / U) term")
+    return tuple(missing)
+
+
+def panel_flutter_deck(flutter_config, panels: AeroPanels, spline_nodes, *,
+                       density_kgm3: float, sound_speed_mps: float, altitude_m: float,
+                       aoa_rad: float, reference_chord_m: float, n_modes: int | None = None,
+                       max_frequency_hz: float = 1000.0) -> FlutterDeck:
+    """The flutter set-up on given panels and a given air state (any structure).
+
+    Parameters
+    ----------
+    flutter_config : telewing.config.FlutterConfig
+        Piston-theory options, modes, speeds ``linspace(speed_min, speed_max, n_speeds)``
+        [m/s], structural damping.
+    panels : AeroPanels
+        Chordwise rows of spanwise strips (:class:`FlutterDeck`).
+    spline_nodes : int array_like
+        Structural nodes of the spline.
+    density_kgm3, sound_speed_mps : float
+        The air state [kg/m^3, m/s].
+    altitude_m : float
+        Its altitude [m] (NaN: the air state was given, not a standard atmosphere).
+    aoa_rad : float
+        Angle of attack [rad].
+    reference_chord_m : float
+        REFC of the AERO card [m].
+    n_modes : int, optional
+        Modes of the flutter equation; default ``flutter_config.n_modes``.
+    max_frequency_hz : float
+        Upper frequency of the MKAERO1 reduced frequencies [Hz].
+
+    Returns
+    -------
+    FlutterDeck
+    """
+    c = flutter_config
+    return FlutterDeck(
+        panels=panels, spline_nodes=np.asarray(spline_nodes, dtype=np.int64),
+        altitude_m=float(altitude_m), density_kgm3=float(density_kgm3),
+        sound_speed_mps=float(sound_speed_mps), aoa_rad=float(aoa_rad),
+        speeds_mps=np.linspace(c.speed_min_mps, c.speed_max_mps, c.n_speeds),
+        reference_chord_m=float(reference_chord_m),
+        n_modes=int(c.n_modes if n_modes is None else n_modes),
+        van_dyke=c.coefficients == "van_dyke", structural_damping_g=float(c.structural_damping_g),
+        max_frequency_hz=float(max_frequency_hz), not_represented=not_represented(c),
+        faces=c.faces)
+
+
 def flutter_deck(flutter_config, planform, spline_nodes, altitude_m: float, aoa_rad: float,
                  *, max_frequency_hz: float = 1000.0) -> FlutterDeck:
     """The flutter set-up of a morph state at one flight condition, as telewing runs it.
@@ -240,21 +334,9 @@ def flutter_deck(flutter_config, planform, spline_nodes, altitude_m: float, aoa_
     FlutterDeck
     """
     c = flutter_config
-    panels = planform.panels(c.n_span_panels, c.n_chord_panels, c.chordwise_spacing)
     state = standard_atmosphere(altitude_m)
-    missing = []
-    if c.faces != "both":
-        missing.append(f"faces = {c.faces!r}: Nastran's CAERO5 piston theory wets both faces; "
-                       f"the deck is for both faces")
-    if not c.aero_damping:
-        missing.append("aero_damping = false: Nastran's piston theory always keeps the "
-                       "aerodynamic damping (w_t / U) term")
-    return FlutterDeck(
-        panels=panels, spline_nodes=np.asarray(spline_nodes, dtype=np.int64),
-        altitude_m=float(altitude_m), density_kgm3=float(state.density_kgm3),
-        sound_speed_mps=float(state.speed_of_sound_mps), aoa_rad=float(aoa_rad),
-        speeds_mps=np.linspace(c.speed_min_mps, c.speed_max_mps, c.n_speeds),
-        reference_chord_m=float(planform.chord_m), n_modes=int(c.n_modes),
-        van_dyke=c.coefficients == "van_dyke", structural_damping_g=float(c.structural_damping_g),
-        max_frequency_hz=float(max_frequency_hz), not_represented=tuple(missing),
-        faces=c.faces)
+    return panel_flutter_deck(
+        c, planform.panels(c.n_span_panels, c.n_chord_panels, c.chordwise_spacing),
+        spline_nodes, density_kgm3=state.density_kgm3,
+        sound_speed_mps=state.speed_of_sound_mps, altitude_m=altitude_m, aoa_rad=aoa_rad,
+        reference_chord_m=planform.chord_m, max_frequency_hz=max_frequency_hz)

@@ -62,9 +62,10 @@ class DeflatedImage:
 
 
 def _cg(apply_k: ApplyK, apply_m, z: np.ndarray, e_fac: Sequence,
-        kz: Sequence[DeflatedImage], b: np.ndarray, cols: np.ndarray, tol: float,
+        kz: Sequence[DeflatedImage], b: np.ndarray, cols: np.ndarray, tol: np.ndarray,
         max_iterations: int) -> np.ndarray:
-    """Deflated PCG for the columns ``cols`` of the batch; returns the iterates (n, q)."""
+    """Deflated PCG for the columns ``cols`` of the batch, each to its relative residual
+    ``tol`` (q,); returns the iterates (n, q)."""
     def deflate(v, which):  # v - Z E^-1 (K Z)^T v, per column
         out = v.copy()
         for q, c in enumerate(which):
@@ -88,7 +89,7 @@ def _cg(apply_k: ApplyK, apply_m, z: np.ndarray, e_fac: Sequence,
         alpha = np.where(ok, rz / np.where(ok, pw, 1.0), 0.0)
         x[:, pos] += alpha * p
         r -= alpha * w
-        keep = ok & (np.linalg.norm(r, axis=0) > tol * b_norm[pos])
+        keep = ok & (np.linalg.norm(r, axis=0) > tol[pos] * b_norm[pos])
         if not keep.any():
             break
         pos, r, p, rz = pos[keep], r[:, keep], p[:, keep], rz[keep]
@@ -147,6 +148,7 @@ def solve(
     max_inner: int = 30,
     max_restarts: int = 3,
     min_progress: float = 1.0e-3,
+    margin: float = 0.5,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Solve ``K_k x_k = b_k`` for a batch of SPD systems that share Z and M.
 
@@ -164,12 +166,18 @@ def solve(
     tol : float
         Relative true residual ``|b - K x| / |b|`` to reach.
     inner_tol, max_inner : float, int
-        Relative residual and iteration limit of each inner deflated PCG.
+        Relative residual and iteration limit of each inner deflated PCG. A restart's inner
+        solve only reduces its residual to ``margin`` times what the column still needs to
+        reach ``tol`` (never below ``inner_tol``): a true residual just above ``tol`` after
+        the first solve takes a few steps, not a whole second solve (measured on the paper
+        wing, docs/equivalence.md, "Accuracy the swarm needs").
     max_restarts : int
         Inner solves from the true residual (iterative refinement steps).
     min_progress : float
         A column whose true residual has not fallen below ``min_progress |b|`` after the first
         inner solve is given up (it would not converge in the allowed steps).
+    margin : float
+        Safety factor of a restart's inner tolerance, in (0, 1].
 
     Returns
     -------
@@ -204,5 +212,7 @@ def solve(
         active, r = active[keep], r[:, keep]
         if step == max_restarts or active.size == 0:
             break
-        x[:, active] += _cg(apply_k, apply_m, z, e_fac, kz, r, active, inner_tol, max_inner)
+        norm = norm[keep]
+        need = np.maximum(inner_tol, margin * tol * b_norm[active] / norm)  # of |r| per column
+        x[:, active] += _cg(apply_k, apply_m, z, e_fac, kz, r, active, need, max_inner)
     return x, converged

@@ -61,21 +61,61 @@ class DeflatedImage:
         return cls(z.T @ kz, lambda v: kz.T @ v)
 
 
+@dataclass(frozen=True)
+class DeflatedImages:
+    """``K_k Z`` of a batch of systems, with the products for many columns at once: the form
+    deflated PCG uses (one matrix product per step for the whole batch instead of a product
+    per column).
+
+    Attributes
+    ----------
+    e : sequence of ndarray, shape (d, d)
+        ``Z^T K_k Z`` per system.
+    transpose_times : callable
+        ``(v (n, q), which (q,) system indices) -> (K_which[j] Z)^T v[:, j]`` stacked, (d, q).
+    """
+
+    e: Sequence[np.ndarray]
+    transpose_times: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+    @classmethod
+    def of(cls, images: Sequence[DeflatedImage]) -> DeflatedImages:
+        """From one :class:`DeflatedImage` per system (a product per column)."""
+        images = list(images)
+
+        def times(v, which):
+            out = np.empty((images[0].e.shape[0] if images else 0, len(which)))
+            for q, c in enumerate(which):
+                out[:, q] = images[c].transpose_times(v[:, q])
+            return out
+
+        return cls([im.e for im in images], times)
+
+    def subset(self, keep: np.ndarray) -> DeflatedImages:
+        """The systems ``keep`` (indices), renumbered from 0."""
+        keep = np.asarray(keep, dtype=np.int64)
+        return DeflatedImages([self.e[k] for k in keep],
+                              lambda v, which: self.transpose_times(v, keep[which]))
+
+
+def _coarse_solve(e_fac: Sequence, y: np.ndarray, which: np.ndarray) -> np.ndarray:
+    """``E_which[j]^-1 y[:, j]`` per column (y (d, q))."""
+    out = np.empty_like(y)
+    for q, c in enumerate(which):
+        out[:, q] = sla.cho_solve(e_fac[c], y[:, q], check_finite=False)
+    return out
+
+
 def _cg(apply_k: ApplyK, apply_m, z: np.ndarray, e_fac: Sequence,
-        kz: Sequence[DeflatedImage], b: np.ndarray, cols: np.ndarray, tol: np.ndarray,
+        kz: DeflatedImages, b: np.ndarray, cols: np.ndarray, tol: np.ndarray,
         max_iterations: int) -> np.ndarray:
     """Deflated PCG for the columns ``cols`` of the batch, each to its relative residual
     ``tol`` (q,); returns the iterates (n, q)."""
-    def deflate(v, which):  # v - Z E^-1 (K Z)^T v, per column
-        out = v.copy()
-        for q, c in enumerate(which):
-            out[:, q] -= z @ sla.cho_solve(e_fac[c], kz[c].transpose_times(v[:, q]),
-                                           check_finite=False)
-        return out
+    def deflate(v, which):  # v - Z E^-1 (K Z)^T v, the products batched over the columns
+        return v - z @ _coarse_solve(e_fac, kz.transpose_times(v, which), which)
 
     n, m = b.shape
-    x = np.column_stack([z @ sla.cho_solve(e_fac[c], z.T @ b[:, q], check_finite=False)
-                         for q, c in enumerate(cols)])
+    x = z @ _coarse_solve(e_fac, z.T @ b, cols)
     b_norm = np.linalg.norm(b, axis=0)
     pos = np.arange(m)                     # positions in the batch still iterating
     r = b - apply_k(x, cols)
@@ -140,7 +180,7 @@ def solve(
     apply_k: ApplyK,
     apply_m: Callable[[np.ndarray], np.ndarray],
     z: np.ndarray,
-    kz: Sequence[np.ndarray | DeflatedImage],
+    kz: Sequence[np.ndarray | DeflatedImage] | DeflatedImages,
     b: np.ndarray,
     *,
     tol: float,
@@ -160,7 +200,7 @@ def solve(
         ``apply_m(r (n, q)) -> M r`` (the shared preconditioner).
     z : ndarray, shape (n, d)
         Orthonormal deflation basis.
-    kz : sequence of ndarray, shape (n, d), or of DeflatedImage, length m
+    kz : sequence of ndarray, shape (n, d), or of DeflatedImage, length m; or DeflatedImages
         ``K_k Z`` per system.
     b : ndarray, shape (n, m)
     tol : float
@@ -187,11 +227,13 @@ def solve(
         definite, i.e. the rods leave the wing side free); x is then the last iterate.
     """
     n, m = b.shape
-    kz = [k if isinstance(k, DeflatedImage) else DeflatedImage.of(z, k) for k in kz]
+    if not isinstance(kz, DeflatedImages):
+        kz = DeflatedImages.of([k if isinstance(k, DeflatedImage) else DeflatedImage.of(z, k)
+                                for k in kz])
     e_fac: list = []
     for k in range(m):
         try:
-            e_fac.append(sla.cho_factor(kz[k].e, lower=True, check_finite=False))
+            e_fac.append(sla.cho_factor(kz.e[k], lower=True, check_finite=False))
         except (np.linalg.LinAlgError, ValueError):
             e_fac.append(None)
     x = np.zeros((n, m))

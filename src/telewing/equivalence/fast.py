@@ -138,11 +138,15 @@ KRYLOV_TOL = 1.0e-8
 #: interfaces; keeps S_JJ next to its regularised inverse).
 KRYLOV = ("auto", "on", "off")
 #: Softest interface modes added to deflated PCG's basis (approximated by
-#: :func:`telewing.equivalence.deflated_cg.soft_subspace`; at most n_J / 40: below that the
-#: deflation costs more per iteration than the products it saves).
-DEFLATION_MODES = 200
-#: Memory of the deflated PCG's ``U Z`` arrays held at once (rods x n_Z per set: 3 MB for
-#: 2,000 rods with the soft modes) [bytes]: larger batches are solved in chunks.
+#: :func:`telewing.equivalence.deflated_cg.soft_subspace`), at most n_J / 40 (below that the
+#: deflation costs more per iteration than the products it saves): the cap decides up to
+#: n_J = 25,600 (coarse 50, medium 218, paper 630). On medium 70 modes - the paper's former
+#: 200 in proportion to n_J - needed 519 column products for a batch of 50 where 218 need 416
+#: (docs/equivalence.md, "Deflation with the softest interface modes").
+DEFLATION_MODES = 640
+#: Memory of the deflated PCG's coarse matrices held at once (``E`` and its factor, 2 n_Z^2
+#: numbers per set: 6.6 MB with 640 basis vectors) [bytes]: larger batches are solved in
+#: chunks.
 KRYLOV_BATCH_BYTES = 2**29
 #: Memory of the capacitance factors held at once in a Woodbury batch [bytes].
 CAPACITANCE_BATCH_BYTES = 2**30
@@ -378,15 +382,15 @@ class WoodburyUpdate:
 
     def _krylov_group(self, model, rods, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
         """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`), in chunks
-        whose ``U Z`` arrays (rods x n_z per set, :func:`_deflated_images`) stay under
-        :data:`KRYLOV_BATCH_BYTES`; the converged columns that pass the residual check are
-        written into ``u_j`` / ``u_r``. Returns the columns left for the Woodbury update
-        (not the singular sets, which stay NaN)."""
+        whose coarse matrices ``E`` and their factors (2 n_z^2 numbers per set,
+        :func:`_deflated_images`) stay under :data:`KRYLOV_BATCH_BYTES`; the converged columns
+        that pass the residual check are written into ``u_j`` / ``u_r``. Returns the columns
+        left for the Woodbury update (not the singular sets, which stay NaN)."""
         z, sz = self.start
         szz = z.T @ sz
         left, chunk, held = [], [], 0
-        for c, r in enumerate(rods):
-            size = 8 * r.k.size * z.shape[1]
+        for c, _ in enumerate(rods):
+            size = 16 * z.shape[1] ** 2
             if chunk and held + size > KRYLOV_BATCH_BYTES:
                 left.append(self._krylov_chunk(model, rods, np.asarray(chunk), szz, u_j, u_r))
                 chunk, held = [], 0
@@ -403,12 +407,12 @@ class WoodburyUpdate:
         part = [rods[c] for c in cols]
         z, sz = self.start
         images = _deflated_images(part, z, sz, szz)
-        singular = np.array([_frees_a_part(img.e[: self.n_null, : self.n_null])
-                             for img in images], dtype=bool)
+        singular = np.array([_frees_a_part(e[: self.n_null, : self.n_null])
+                             for e in images.e], dtype=bool)
         if singular.any():
-            keep = ~singular
-            cols, part = cols[keep], [p for p, k in zip(part, keep, strict=True) if k]
-            images = [img for img, k in zip(images, keep, strict=True) if k]
+            keep = np.flatnonzero(~singular)
+            cols, part = cols[keep], [part[k] for k in keep]
+            images = images.subset(keep)
             if not cols.size:
                 return cols
         rhs = system.rhs(rods, cols)
@@ -433,17 +437,20 @@ class WoodburyUpdate:
 
 
 def _deflated_images(rods: Sequence[RodsOnJ], z: np.ndarray, sz: np.ndarray,
-                     szz: np.ndarray) -> list[deflated_cg.DeflatedImage]:
-    """``K Z`` of each rod set for deflated PCG without an ``n_j x n_z`` array per set:
-    ``Z^T K Z = Z^T S Z + (U Z)^T k (U Z)`` and ``(K Z)^T v = (S Z)^T v + (U Z)^T k (U v)``,
-    with the shared ``S Z`` (n_j, n_z) and the set's ``U Z`` (n_rods, n_z)."""
-    out = []
+                     szz: np.ndarray) -> deflated_cg.DeflatedImages:
+    """``K Z`` of the rod sets for deflated PCG without an ``n_j x n_z`` array per set:
+    ``Z^T K Z = Z^T S Z + (U Z)^T k (U Z)`` (the set's ``U Z``, rods x n_z, only while forming
+    it) and ``(K Z)^T v = (S Z)^T v + Z^T (U^T k U v)`` for all columns at once, with the shared
+    ``S Z`` (n_j, n_z): a set holds only its n_z x n_z ``E``."""
+    e = []
     for r in rods:
         uz = r.u_rj @ z
-        out.append(deflated_cg.DeflatedImage(
-            szz + uz.T @ (r.k[:, None] * uz),
-            lambda v, r=r, uz=uz: sz.T @ v + uz.T @ (r.k * (r.u_rj @ v))))
-    return out
+        e.append(szz + uz.T @ (r.k[:, None] * uz))
+
+    def times(v, which):
+        return sz.T @ v + z.T @ rod_forces([rods[c] for c in which], v, False)
+
+    return deflated_cg.DeflatedImages(e, times)
 
 
 def _frees_a_part(e_null: np.ndarray) -> bool:

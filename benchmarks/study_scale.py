@@ -9,6 +9,10 @@ machine.
 
 Run:  python benchmarks/study_scale.py [--preset paper] [--workers 1] [--out DIR] [--config FILE]
 
+With ``--out DIR`` an interrupted run continues where it stopped (the study's run folder: the
+mesh and reference reused, the swarm from its last checkpointed iteration; the times printed
+are then this run's).
+
 ``--config FILE`` starts from a study configuration (its preset is replaced by ``--preset``);
 for example ``[identification] method = "given"`` with parameters identified on a smaller mesh
 times every other stage at the paper size.
@@ -46,7 +50,8 @@ def main(argv=None) -> int:
     def progress(message: str) -> None:
         now = time.perf_counter()
         if message.split(":")[0] in ("mesh", "reference", "identification") and \
-                ("done" in message or "reused" in message) or message.startswith("state"):
+                any(w in message for w in ("done", "reused", "iteration", "resuming")) \
+                or message.startswith("state"):
             print(f"{now - t0:8.1f} s  (+{now - last[0]:7.1f} s)  peak {_peak_gb():6.2f} GiB  "
                   f"{message}", flush=True)
             last[0] = now

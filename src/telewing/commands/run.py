@@ -16,6 +16,7 @@ settings no longer produce are removed at the end (:mod:`telewing.study.outputs`
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import shlex
@@ -90,8 +91,17 @@ def check_scheduler(address: str, timeout: float = 10.0) -> None:
         client = Client(address, timeout=f"{timeout:g}s")
     except Exception as exc:  # noqa: BLE001 - any failure: the scheduler cannot be used
         text = " ".join(str(exc).split()) or type(exc).__name__
+        failed = True
+    else:
+        failed = False
+    if failed:
+        # The half-built Client sits in a reference cycle; left to the cyclic collector, its
+        # __del__ (close, LoopRunner.stop) can run inside the next Client's thread start and
+        # wait there forever (seen in the test suite: Client.__init__ -> Thread.__init__ ->
+        # Client.__del__ -> LoopRunner.stop). Collect it here, outside any other Client.
+        gc.collect()
         raise ConfigError(f"--scheduler {address}: cannot connect to the Dask scheduler: "
-                          f"{text}") from None
+                          f"{text}")
     client.close()
 
 

@@ -15,7 +15,7 @@ import pytest
 from telewing.config import Config, FlutterConfig
 from telewing.contact.reference import build_reference_model, reference_modes, reference_static
 from telewing.equivalence.pso import PSOSettings
-from telewing.equivalence.rods import RodParameters
+from telewing.equivalence.rods import RodParameters, generate_rods, shifted_nodes
 from telewing.equivalence.wing import (
     IdentificationSettings,
     build_equivalent_model,
@@ -40,6 +40,7 @@ from telewing.structure import (
     equivalent_solution,
     identify_structure,
     model_settings_from_toml,
+    rod_interfaces,
     structure_flutter,
 )
 from telewing.study.flutter_stage import flutter_point
@@ -140,10 +141,20 @@ def test_user_path_identifies_the_same_rods(both, references):
     mine = identify_structure(state, user)
     a, b = built_in.parameters, mine.parameters
     print("identified", a, b)
-    np.testing.assert_allclose([b.youngs_modulus_pa, b.gap_m, b.length_coefficient],
-                               [a.youngs_modulus_pa, a.gap_m, a.length_coefficient],
+    np.testing.assert_allclose([b.youngs_modulus_pa, b.gap_m], [a.youngs_modulus_pa, a.gap_m],
                                rtol=1e-9)
     assert abs(mine.fitness - built_in.fitness) < 1e-9
+    # alpha only sets the longest rod: between two node distances the fitness is flat in it
+    # (docs/equivalence.md), and which particle on that plateau is the best is decided by the
+    # last bits (a full test run gave alpha = 7.2321 on one path and 7.2531 on the other). The
+    # same rods: both parameter sets select the same node pairs on the user structure.
+    interfaces = rod_interfaces(state)
+    nodes = shifted_nodes(state.mesh.nodes_m, interfaces, b.gap_m)
+    for itf in interfaces:
+        pairs = [generate_rods(nodes, itf, p.gap_m, p.length_coefficient).node_pairs
+                 for p in (a, b)]
+        assert pairs[0].shape[0] > 0
+        assert sorted(map(tuple, pairs[0].tolist())) == sorted(map(tuple, pairs[1].tolist()))
     box = IdentificationSettings().bounds
     for value, (lo, hi) in ((a.gap_m, box.gap_m), (a.length_coefficient, box.length_coefficient)):
         assert lo + 1e-3 * (hi - lo) < value < hi - 1e-3 * (hi - lo), a  # inside the box

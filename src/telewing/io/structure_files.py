@@ -46,9 +46,11 @@ from ..equivalence.rods import rod_block
 from ..equivalence.states import ACCURACY_BOUNDS
 from ..fem.mesh import Mesh
 from .identify_files import correlation_record, rod_statistics_record, write_json
-from .study_files import (
+from .study_files import (  # the study's rounding of numbers in JSON
     NO_FLUTTER,
     WARNING_SEPARATOR,
+    _list,
+    _num,
     crossing_records,
     hump_note,
     mode_class_rows,
@@ -95,18 +97,6 @@ def deck_digest(path) -> str:
 
     add(Path(path))
     return sha.hexdigest()
-
-
-def _num(x, digits: int = 10):
-    """A finite float rounded to ``digits`` significant digits, or None."""
-    if x is None:
-        return None
-    x = float(x)
-    return float(f"{x:.{digits}g}") if math.isfinite(x) else None
-
-
-def _list(a) -> list:
-    return [_num(v) for v in np.asarray(a, dtype=float).ravel()]
 
 
 def position_tag(position_m: float) -> str:

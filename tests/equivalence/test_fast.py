@@ -123,6 +123,32 @@ def test_woodbury_batch_in_groups_gives_the_same_as_one_group(monkeypatch):
 
 
 @pytest.mark.parametrize("path", [("schur", "dense"), ("woodbury", "solve")])
+def test_equal_parameter_sets_of_a_batch_are_solved_once(monkeypatch, path):
+    import telewing.equivalence.fast as fast
+
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
+                            mdl.prescribed, mdl.constraints, update=path[0], output=path[1])
+    distinct = fm.output_displacements(PARAMS)
+    solver = type(fm._solver)
+    widths = []
+    solve = solver.solve
+
+    def spy(self, model, p):
+        widths.append(p.shape[0])
+        return solve(self, model, p)
+
+    monkeypatch.setattr(solver, "solve", spy)
+    # a swarm on a corner of the box: most rows equal
+    rows = [0, 1, 0, 2, 3, 3, 1, 0]
+    batch = fm.output_displacements(PARAMS[rows])
+    assert widths == [len(PARAMS)]           # the four distinct sets, once each
+    np.testing.assert_array_equal(batch, distinct[rows])
+    assert np.all(np.diff(fast.distinct_rows(PARAMS[rows])[0]) > 0)
+
+
+@pytest.mark.parametrize("path", [("schur", "dense"), ("woodbury", "solve")])
 def test_too_thin_interface_layer_is_an_error_and_singular_rod_sets_are_nan(path):
     update, output = path
     mdl = two_layer_cantilever()

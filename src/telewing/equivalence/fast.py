@@ -186,6 +186,24 @@ def _as_parameter_array(params) -> np.ndarray:
     return p
 
 
+def distinct_rows(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first row of every group of equal rows of ``p`` (n, d), in the order of ``p``, and
+    for every row the position of its group's first row among them.
+
+    Returns
+    -------
+    keep : int ndarray, shape (n_distinct,)
+        Ascending row indices; ``p[keep]`` has no two equal rows.
+    columns : int ndarray, shape (n,)
+        ``p[keep][columns]`` equals ``p`` row for row (bit for bit).
+    """
+    _, first, group = np.unique(p, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    return first[order], rank[np.reshape(group, -1)]
+
+
 @dataclass(frozen=True, eq=False)
 class _InterfaceSystem:
     """The condensed interface system ``K_J(p) u_J = b(p)`` without its rods (module docstring).
@@ -633,8 +651,17 @@ class FastRodModel:
                        axial_stiffness(p[0], self.area_m2, length), u_s @ self._system.u0_s)
 
     def _solutions(self, params):
-        """``u_J`` (n_j, n) with NaN columns where singular, and ``u_R`` (n_r, n) or None."""
-        return self._solver.solve(self, _as_parameter_array(params))
+        """``u_J`` (n_j, n) with NaN columns where singular, and ``u_R`` (n_r, n) or None.
+
+        Equal rows of ``params`` are solved once (:func:`distinct_rows`): a swarm whose
+        particles sit on the same corner of the search box repeats one set many times
+        (docs/equivalence.md, "Equal parameter sets are solved once")."""
+        p = _as_parameter_array(params)
+        keep, columns = distinct_rows(p)
+        if keep.size == p.shape[0]:
+            return self._solver.solve(self, p)
+        u_j, u_r = self._solver.solve(self, p[keep])
+        return u_j[:, columns], None if u_r is None else u_r[:, columns]
 
     def interface_displacements(self, params) -> np.ndarray:
         """Reduced interface unknowns ``u_J`` of a batch, shape (n, n_j); NaN rows if singular."""

@@ -129,3 +129,34 @@ def test_single_precision_in_place_returns_the_second_half_to_the_system():
     # half of the buffer (128 MB) is released, up to the pages at its ends and noise
     assert released >= 0.9 * a.nbytes / 2
     assert out[-1, -1] == 1.0 and out.dtype == np.float32
+
+
+def test_single_inverse_beside_the_matrix_leaves_it_unchanged(monkeypatch, require_optional):
+    """The float32 inverse of S + B formed in S's own upper triangle (the paper set-up's
+    memory): the same float32 values as the float64 inverse of a copy, rounded; S unchanged bit
+    for bit, also when S + B is not positive definite."""
+    require_optional("mkl")
+    monkeypatch.setattr(dense, "MKL_FROM", 1)
+    n = 300
+    rng = np.random.default_rng(3)
+    q = np.linalg.qr(rng.standard_normal((n, 3)))[0]
+    s = _spd(n, seed=4)
+    proj = np.eye(n) - q @ q.T
+    s = proj @ s @ proj                         # singular on span(q) ...
+    s = 0.5 * (s + s.T)
+    idx = np.array([3, 50, 299])                # ... fixed by B on three DOFs
+    b = np.zeros((n, n))
+    b[np.ix_(idx, idx)] = 1e3 + np.eye(3) * 2e3
+    r, c = np.nonzero(b)
+    before = s.copy()
+    inv32, rows, piv = dense.spd_inverse_single(s, r, c, b[r, c], np.array([50, 7]), block=64)
+    np.testing.assert_array_equal(s, before)
+    ref, ref_piv = dense.spd_inverse_inplace(s + b)
+    assert inv32.dtype == np.float32
+    np.testing.assert_array_equal(inv32, ref.astype(np.float32))
+    np.testing.assert_array_equal(rows, ref[[50, 7]])
+    np.testing.assert_array_equal(piv, ref_piv)
+    np.testing.assert_allclose(inv32 @ (s + b), np.eye(n), atol=1e-3)
+    # without B, S is singular: None, and S is still unchanged
+    assert dense.spd_inverse_single(s, r[:0], c[:0], b[r, c][:0], idx, block=64) is None
+    np.testing.assert_array_equal(s, before)

@@ -49,11 +49,14 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..fem.dense import (
+    MKL_FROM,
     SINGULAR_PIVOT_RATIO,
     SpdFactor,
     matmul,
+    mkl_available,
     spd_factor,
     spd_inverse_inplace,
+    spd_inverse_single,
     to_single_inplace,
 )
 
@@ -154,23 +157,38 @@ def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
     ValueError
         If ``S_JJ + P`` is singular: a part is free beyond a rigid motion of the wing side.
     """
-    a = schur if overwrite else schur.copy()
-    k0 = float(np.mean(np.diag(a)))
+    k0 = float(np.mean(np.diag(schur)))
     p = (u_p.T @ u_p).tocoo()
-    a[p.row, p.col] += k0 * p.data
-    res = spd_inverse_inplace(a)
-    if res is None:
-        raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
-                         "singular: a part is free beyond a rigid motion of the wing side")
-    out, piv = res
+    u_p = sp.csr_matrix(u_p)
+    if single and not overwrite and mkl_available() and schur.shape[0] >= MKL_FROM:
+        # beside S_JJ, in one of its triangles: S_JJ and the float32 inverse only
+        cols = np.unique(u_p.indices)
+        res = spd_inverse_single(schur, p.row, p.col, k0 * p.data, cols)
+        if res is None:
+            raise _singular()
+        out, rows, piv = res
+        local = sp.csr_matrix((u_p.data, np.searchsorted(cols, u_p.indices), u_p.indptr),
+                              shape=(u_p.shape[0], cols.size))
+        null_part = np.asarray(local @ rows).T  # A^-1 U_p^T from the float64 rows
+    else:
+        a = schur if overwrite else schur.copy()
+        a[p.row, p.col] += k0 * p.data
+        res = spd_inverse_inplace(a)
+        if res is None:
+            raise _singular()
+        out, piv = res
+        null_part = np.asarray(u_p @ out).T  # A^-1 U_p^T, A^-1 symmetric
+        if single:
+            out = to_single_inplace(out)  # in the buffer of the inverse (ours or overwritable)
     if not piv.min() > SINGULAR_PIVOT_RATIO * piv.max():
         raise ValueError("fast rod model (Woodbury): the regularised interface matrix is "
                          f"singular (pivot ratio {piv.min() / piv.max():.1e})")
-    u_p = sp.csr_matrix(u_p)
-    null_part = np.asarray(u_p @ out).T  # A^-1 U_p^T, A^-1 symmetric
-    if single:
-        out = to_single_inplace(out)  # in the buffer of the inverse (ours or overwritable)
     return RegularisedInverse(ainv=out, u_p=u_p, k0=k0, null_part=null_part)
+
+
+def _singular() -> ValueError:
+    return ValueError("fast rod model (Woodbury): the regularised interface matrix is "
+                      "singular: a part is free beyond a rigid motion of the wing side")
 
 
 @dataclass(frozen=True, eq=False)

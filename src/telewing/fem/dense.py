@@ -120,6 +120,25 @@ def spd_factor(a: np.ndarray, overwrite: bool = False) -> SpdFactor | None:
     return SpdFactor(n, np.diag(a) ** 2, "mkl", a, lda)
 
 
+def _inverse_in_lower(a: np.ndarray) -> np.ndarray | None:
+    """MKL's ``dpotrf`` and ``dpotri`` on LAPACK's lower triangle of the C-contiguous ``a``
+    (C's upper one, diagonal included; the other triangle is not touched): the triangle then
+    holds the inverse's. Returns the factor's pivots (squared diagonal), or None if the
+    matrix is not positive definite."""
+    n = a.shape[0]
+    lib, info = _mkl(), _I32(0)
+    args = (ctypes.c_char_p(b"L"), ctypes.byref(_I32(n)), _ptr(a), ctypes.byref(_I32(n)),
+            ctypes.byref(info))
+    lib.dpotrf_(*args)
+    if info.value != 0:
+        return None
+    pivots = np.diag(a) ** 2
+    lib.dpotri_(*args)
+    if info.value != 0:  # pragma: no cover - potrf succeeded, potri cannot fail
+        return None
+    return pivots
+
+
 def spd_inverse_inplace(a: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Overwrite the symmetric positive definite ``a`` (n, n) with its inverse.
 
@@ -133,15 +152,8 @@ def spd_inverse_inplace(a: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     if lda != n:
         raise ValueError("spd_inverse_inplace: expected a C-contiguous matrix")
     if _use_mkl(n):
-        lib, info = _mkl(), _I32(0)
-        args = (ctypes.c_char_p(b"L"), ctypes.byref(_I32(n)), _ptr(a), ctypes.byref(_I32(n)),
-                ctypes.byref(info))
-        lib.dpotrf_(*args)
-        if info.value != 0:
-            return None
-        pivots = np.diag(a) ** 2
-        lib.dpotri_(*args)
-        if info.value != 0:  # pragma: no cover - potrf succeeded, potri cannot fail
+        pivots = _inverse_in_lower(a)
+        if pivots is None:
             return None
     else:
         fac = spd_factor(a, overwrite=True)
@@ -153,6 +165,70 @@ def spd_inverse_inplace(a: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     # Fortran's lower triangle is C's upper one: mirror it onto the lower triangle.
     _mirror_upper_to_lower(a)
     return a, pivots
+
+
+def spd_inverse_single(a: np.ndarray, add_rows: np.ndarray, add_cols: np.ndarray,
+                       add_values: np.ndarray, keep_rows: np.ndarray, block: int = 2048,
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """float32 inverse of ``a + B`` beside the symmetric ``a``, which is left as it was.
+
+    ``spd_inverse_inplace`` on a copy would hold ``a``, the float64 copy and (briefly) the
+    float32 inverse: 9.5 GiB at order 25,232, the peak of the paper identification's set-up.
+    Here the inverse is formed in one triangle of ``a`` itself: ``B`` is added to the C-upper
+    triangle (LAPACK's lower one), ``dpotrf`` and ``dpotri`` overwrite only that triangle, the
+    float32 inverse is read off it, and the upper triangle is then restored from the untouched
+    lower one, the diagonal from a copy. Only ``a`` and the float32 inverse are held (7.1 GiB
+    there). The float32 values equal those of the float64 inverse rounded, bit for bit.
+
+    Parameters
+    ----------
+    a : ndarray, shape (n, n), float64, C-contiguous
+        Symmetric; unchanged on return (also when ``a + B`` is not positive definite).
+    add_rows, add_cols, add_values : ndarrays, shape (n_b,)
+        ``B`` as COO triplets holding both triangles of the symmetric ``B``, no duplicates.
+    keep_rows : int ndarray, shape (n_k,)
+        Rows of the inverse also returned in float64.
+
+    Returns
+    -------
+    (inverse, rows, pivots) or None
+        float32 ``(a + B)^-1`` (n, n); its rows ``keep_rows`` in float64 (n_k, n); the
+        factor's pivots (squared diagonal, (n,)). None if ``a + B`` is not positive definite.
+    """
+    n, lda = _check_square(a)
+    if lda != n or not _use_mkl(n):
+        raise ValueError("spd_inverse_single: expected a C-contiguous matrix of order "
+                         f">= {MKL_FROM} and MKL")
+    diag = a.diagonal().copy()
+    upper = add_rows <= add_cols
+    a[add_rows[upper], add_cols[upper]] += add_values[upper]
+    try:
+        pivots = _inverse_in_lower(a)
+        if pivots is None:
+            return None
+        keep_rows = np.asarray(keep_rows, dtype=np.int64)
+        rows = np.array([np.concatenate([a[:k, k], a[k, k:]]) for k in keep_rows]
+                        ).reshape(keep_rows.size, n)
+        out = np.empty((n, n), dtype=np.float32)
+        for i in range(0, n, block):
+            ii = slice(i, min(i + block, n))
+            d = a[ii, ii]
+            out[ii, ii] = np.triu(d) + np.triu(d, 1).T
+            for j in range(i + block, n, block):
+                jj = slice(j, min(j + block, n))
+                out[ii, jj] = a[ii, jj]
+                out[jj, ii] = a[ii, jj].T
+        return out, rows, pivots
+    finally:  # the upper triangle back from the lower one, the diagonal from its copy
+        for i in range(0, n, block):
+            ii = slice(i, min(i + block, n))
+            d = a[ii, ii]
+            up = np.triu_indices(d.shape[0], 1)
+            d[up] = d.T[up]
+            for j in range(i + block, n, block):
+                jj = slice(j, min(j + block, n))
+                a[ii, jj] = a[jj, ii].T
+        a[np.diag_indices(n)] = diag
 
 
 def symmetrize_inplace(a: np.ndarray, block: int = 2048) -> np.ndarray:

@@ -227,6 +227,7 @@ def test_two_interfaces_with_opposite_normals_sandwich():
 def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
     from dataclasses import replace
 
+    import telewing.equivalence.fast as fast_module
     from telewing.equivalence import deflated_cg
 
     mdl = two_layer_cantilever()
@@ -234,6 +235,8 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
     fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
                             mdl.prescribed, mdl.constraints, update="woodbury", output="solve")
     assert fm.krylov and fm.schur_jj is not None
+    assert fm._solver.direct_rods == fast_module.DIRECT_RODS > 0
+    fm = replace(fm, _solver=replace(fm._solver, direct_rods=0))  # every set through PCG
     # the large-interface route keeps A^-1 in float32, the null-space part in float64
     inv = fm._solver.inverse
     assert inv.ainv.dtype == np.float32 and inv.null_part.dtype == np.float64
@@ -269,6 +272,40 @@ def test_deflated_pcg_path_solves_sets_and_agrees_with_woodbury(monkeypatch):
         PARAMS)
     assert len(seen) == len(PARAMS) and not any(c.any() for c in seen)
     np.testing.assert_array_equal(u_fallback, u_wood)
+
+
+def test_few_rod_sets_skip_pcg_and_agree_with_it(monkeypatch):
+    """On the PCG route, sets of at most ``direct_rods`` rods go to the Woodbury update refined
+    against the dense S_JJ (checked against the full system): no PCG, the same solutions as
+    PCG to the tolerance, singular sets NaN without a solve."""
+    from dataclasses import replace
+
+    from telewing.equivalence import deflated_cg
+
+    mdl = two_layer_cantilever()
+    out = focus_dofs(mdl.dofmap, mdl.focus_nodes)
+    fm = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
+                            mdl.prescribed, mdl.constraints, update="woodbury", output="solve")
+    pcg = replace(fm, _solver=replace(fm._solver, direct_rods=0))
+    direct = replace(fm, _solver=replace(fm._solver, direct_rods=10**6))
+    u_pcg = pcg.output_displacements(PARAMS)
+    calls = []
+    solve = deflated_cg.solve
+    monkeypatch.setattr(deflated_cg, "solve", lambda *a, **k: calls.append(1) or solve(*a, **k))
+    u_direct = direct.output_displacements(PARAMS)
+    assert not calls
+    assert np.all(np.isfinite(u_direct))
+    # both solve the same system to a relative residual of 1e-8 (KRYLOV_TOL): 2e-8 apart
+    assert np.all(np.linalg.norm(u_direct - u_pcg, axis=1) <= 2e-8 * np.linalg.norm(u_pcg, axis=1))
+    # without the in-plane locks, normal rods (alpha = 1) leave the upper layer free to slide:
+    # NaN, as on the other routes; longer rods hold it
+    unlocked = prepare_fast_model(mdl.mesh, mdl.dofmap, [_interface(mdl, True)], mdl.f, out,
+                                  mdl.prescribed, [], update="woodbury", output="solve")
+    sets = [[1e9, 0.2 * MM, 1.0], [1e9, 0.2 * MM, 5.0]]
+    for n in (0, 10**6):
+        u = replace(unlocked, _solver=replace(unlocked._solver, direct_rods=n)
+                    ).output_displacements(sets)
+        assert np.all(np.isnan(u[0])) and np.all(np.isfinite(u[1]))
 
 
 def test_woodbury_with_a_distorted_element_layer_is_an_error():

@@ -144,6 +144,13 @@ KRYLOV = ("auto", "on", "off")
 #: 200 in proportion to n_J - needed 519 column products for a batch of 50 where 218 need 416
 #: (docs/equivalence.md, "Deflation with the softest interface modes").
 DEFLATION_MODES = 640
+#: Rod sets of at most this many rods skip PCG on the large-interface route: the Woodbury
+#: update (capacitance of order n_rods + 9) refined against the dense S_JJ, then checked against
+#: the full system like a PCG solution. PCG needs its most steps for few very stiff rods (the
+#: rank-n_rods part of the preconditioned operator has eigenvalues up to E A / l times the
+#: interface compliance), the Woodbury update the fewest (docs/equivalence.md, "Few rods: the
+#: Woodbury update first").
+DIRECT_RODS = 500
 #: Memory of the deflated PCG's coarse matrices held at once (``E`` and its factor, 2 n_Z^2
 #: numbers per set: 6.6 MB with 640 basis vectors) [bytes]: larger batches are solved in
 #: chunks.
@@ -351,6 +358,7 @@ class WoodburyUpdate:
     full_residual: bool
     n_null: int = 0
     krylov_tol: float = KRYLOV_TOL
+    direct_rods: int = 0
     name = "woodbury"
 
     @property
@@ -366,19 +374,78 @@ class WoodburyUpdate:
         rods = [model._rods_on_j(row) for row in p]
         todo = np.arange(n)
         if self.start is not None:
-            todo = self._krylov_group(model, rods, u_j, u_r)
+            few = np.array([r.k.size <= self.direct_rods for r in rods], dtype=bool)
+            todo = np.concatenate([
+                self._direct_group(model, rods, np.flatnonzero(few), u_j, u_r),
+                self._krylov_group(model, rods, np.flatnonzero(~few), u_j, u_r)])
+        for group in self._capacitance_groups(rods, todo):
+            self._woodbury_group(model, rods, group, u_j, u_r)
+        return u_j, u_r
+
+    def _capacitance_groups(self, rods, cols):
+        """``cols`` in consecutive groups whose capacitances fit
+        :data:`CAPACITANCE_BATCH_BYTES`."""
         n_p = self.inverse.u_p.shape[0]
         group, held = [], 0
-        for i in todo:
+        for i in cols:
             size = 8 * (rods[i].k.size + n_p) ** 2
             if group and held + size > CAPACITANCE_BATCH_BYTES:
-                self._woodbury_group(model, rods, group, u_j, u_r)
+                yield group
                 group, held = [], 0
             group.append(int(i))
             held += size
         if group:
-            self._woodbury_group(model, rods, group, u_j, u_r)
-        return u_j, u_r
+            yield group
+
+    def _direct_group(self, model, rods, cols: np.ndarray, u_j: np.ndarray,
+                      u_r: np.ndarray | None) -> np.ndarray:
+        """Sets of at most ``direct_rods`` rods on the PCG route, by the Woodbury update
+        refined against the dense ``S_JJ`` to ``krylov_tol`` and then checked against the
+        full system like a PCG solution (docs/equivalence.md, "Few rods: the Woodbury update
+        first"). Singular sets (judged exactly, as on the PCG route) stay NaN; returns the
+        columns left for the ordinary Woodbury update (refined against the full system)."""
+        if not cols.size:
+            return cols
+        system = model._system
+        z, sz = self.start
+        z0, sz0 = z[:, : self.n_null], sz[:, : self.n_null]
+        e0 = z0.T @ sz0
+        free = np.array([_frees_a_part(e0 + (r.u_rj @ z0).T @ (r.k[:, None] * (r.u_rj @ z0)))
+                         for r in (rods[c] for c in cols)], dtype=bool)
+        cols = cols[~free]
+        left = []
+        for group in self._capacitance_groups(rods, cols):
+            group = np.asarray(group)
+            caps = [capacitance(self.inverse, rods[c].u_rj, rods[c].k, model.blas_threads)
+                    for c in group]
+            rhs = system.rhs(rods, group)
+
+            def on_schur(u, which, group=group, rhs=rhs):
+                return system.residual(rods, group[which], rhs[:, which], u, False)
+
+            x, _ = solve_batch(self.inverse, caps, rhs, on_schur, tol=self.krylov_tol,
+                               max_refinements=WOODBURY_REFINEMENTS_SINGLE
+                               if self.inverse.ainv.dtype == np.float32 else WOODBURY_REFINEMENTS)
+            left.append(self._accept(system, rods, group, rhs, x, u_j, u_r))
+        return np.concatenate(left) if left else cols[:0]
+
+    def _accept(self, system, rods, cols: np.ndarray, rhs: np.ndarray, x: np.ndarray,
+                u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
+        """Write the columns of ``x`` (solutions of ``cols``, NaN where none) that pass the
+        residual check (against the full system with ``full_residual``) into ``u_j`` /
+        ``u_r``; returns the columns that did not."""
+        done = np.flatnonzero(np.isfinite(x).all(axis=0))
+        good = np.zeros(cols.size, dtype=bool)
+        if done.size:
+            c = cols[done]
+            r, ur = system.residual(rods, c, rhs[:, done], x[:, done], self.full_residual)
+            tol = max(self.krylov_tol, WOODBURY_RESIDUAL)
+            ok = np.linalg.norm(r, axis=0) <= tol * np.linalg.norm(rhs[:, done], axis=0)
+            u_j[:, c[ok]] = x[:, done[ok]]
+            if u_r is not None and ur is not None:
+                u_r[:, c[ok]] = ur[:, ok]
+            good[done[ok]] = True
+        return cols[~good]
 
     def _woodbury_group(self, model, rods, cols, u_j: np.ndarray, u_r: np.ndarray | None):
         """Solve columns ``cols`` by the Woodbury update into ``u_j`` / ``u_r`` in place."""
@@ -398,16 +465,19 @@ class WoodburyUpdate:
         if u_r is not None and ur is not None:
             u_r[:, cols] = ur
 
-    def _krylov_group(self, model, rods, u_j: np.ndarray, u_r: np.ndarray | None) -> np.ndarray:
-        """Deflated PCG for every column (:mod:`telewing.equivalence.deflated_cg`), in chunks
-        whose coarse matrices ``E`` and their factors (2 n_z^2 numbers per set,
+    def _krylov_group(self, model, rods, cols: np.ndarray, u_j: np.ndarray,
+                      u_r: np.ndarray | None) -> np.ndarray:
+        """Deflated PCG for the columns ``cols`` (:mod:`telewing.equivalence.deflated_cg`), in
+        chunks whose coarse matrices ``E`` and their factors (2 n_z^2 numbers per set,
         :func:`_deflated_images`) stay under :data:`KRYLOV_BATCH_BYTES`; the converged columns
         that pass the residual check are written into ``u_j`` / ``u_r``. Returns the columns
         left for the Woodbury update (not the singular sets, which stay NaN)."""
+        if not cols.size:
+            return cols
         z, sz = self.start
         szz = z.T @ sz
         left, chunk, held = [], [], 0
-        for c, _ in enumerate(rods):
+        for c in cols:
             size = 16 * z.shape[1] ** 2
             if chunk and held + size > KRYLOV_BATCH_BYTES:
                 left.append(self._krylov_chunk(model, rods, np.asarray(chunk), szz, u_j, u_r))
@@ -441,17 +511,8 @@ class WoodburyUpdate:
 
         x, conv = deflated_cg.solve(apply_k, self.inverse.times, z, images, rhs,
                                     tol=self.krylov_tol)
-        if conv.any():
-            loc = np.nonzero(conv)[0]
-            c = cols[loc]
-            r, ur = system.residual(rods, c, rhs[:, loc], x[:, loc], self.full_residual)
-            tol = max(self.krylov_tol, WOODBURY_RESIDUAL)
-            good = np.linalg.norm(r, axis=0) <= tol * np.linalg.norm(rhs[:, loc], axis=0)
-            u_j[:, c[good]] = x[:, loc[good]]
-            if u_r is not None and ur is not None:
-                u_r[:, c[good]] = ur[:, good]
-            conv[loc[~good]] = False
-        return cols[~conv]
+        x[:, ~conv] = np.nan
+        return self._accept(system, rods, cols, rhs, x, u_j, u_r)
 
 
 def _deflated_images(rods: Sequence[RodsOnJ], z: np.ndarray, sz: np.ndarray,
@@ -770,7 +831,8 @@ def _interface_solver(update: str, krylov: str, output: str, system: _InterfaceS
         z = np.linalg.qr(np.hstack([inverse.null_part, soft]))[0]
         start = (z, symmetric_matmul(schur, z))
     return WoodburyUpdate(inverse, start, full_residual=output == "solve",
-                          n_null=inverse.null_part.shape[1], krylov_tol=krylov_tol)
+                          n_null=inverse.null_part.shape[1], krylov_tol=krylov_tol,
+                          direct_rods=DIRECT_RODS if use_krylov else 0)
 
 
 def _parameter_dofs(mesh: Mesh, dofmap: DofMap, interfaces, distorted, max_length_m,

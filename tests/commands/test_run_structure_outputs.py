@@ -276,10 +276,14 @@ def test_an_interrupted_swarm_resumes_with_the_uninterrupted_result(tmp_path, mo
     assert not store.checkpoint_path("identification", keys["identification"]).exists()
     resumed = store.load("identification", keys["identification"])
     want = chain.identification
-    # bit for bit the uninterrupted swarm (docs/equivalence.md, checkpoints)
-    np.testing.assert_array_equal(resumed.swarm.history_best, want.swarm.history_best)
+    # the uninterrupted swarm's positions bit for bit (docs/equivalence.md, checkpoints); its
+    # fitness values to round-off only: ``want`` is a separate computation of the same sets,
+    # and MKL's threaded kernels need not sum in the same order twice (on a loaded machine
+    # iteration 1 differed by 2e-11 before any interruption, the positions not at all)
     np.testing.assert_array_equal(resumed.swarm.positions, want.swarm.positions)
-    assert resumed.parameters == want.parameters and resumed.fitness == want.fitness
+    np.testing.assert_allclose(resumed.swarm.history_best, want.swarm.history_best, rtol=1e-9)
+    assert resumed.parameters == want.parameters
+    assert resumed.fitness == pytest.approx(want.fitness, rel=1e-9)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["stages"]["resumed_swarm_at_iteration"] == 2
     for pos, fl in zip(summary["positions"], chain.flutter, strict=True):

@@ -89,8 +89,11 @@ def test_interrupted_swarm_resumes_and_equals_the_uninterrupted_run(tmp_path):
 
     a, b = resumed.identification, whole.identification
     assert a.parameters == b.parameters
-    assert a.fitness == b.fitness
-    np.testing.assert_array_equal(a.history_best, b.history_best)
+    # the fitness values to round-off: ``whole`` computes the same sets again, and MKL's
+    # threaded kernels need not sum in the same order twice (2e-11 seen on a loaded machine
+    # in the structure run's resume test); the first three are the checkpoint's, exactly
+    assert a.fitness == pytest.approx(b.fitness, rel=1e-9)
+    np.testing.assert_allclose(a.history_best, b.history_best, rtol=1e-9)
     assert a.n_evaluations == b.n_evaluations == 8 * 6
     np.testing.assert_array_equal(a.history_best[:3], state.history_best)
     # after the swarm the modes come from ARPACK (random start vector): equal to its tolerance

@@ -410,8 +410,8 @@ class WoodburyUpdate:
         z, sz = self.start
         z0, sz0 = z[:, : self.n_null], sz[:, : self.n_null]
         e0 = z0.T @ sz0
-        free = np.array([_frees_a_part(e0 + (r.u_rj @ z0).T @ (r.k[:, None] * (r.u_rj @ z0)))
-                         for r in (rods[c] for c in cols)], dtype=bool)
+        free = np.array([_frees_a_part(e0 + uz.T @ (rods[c].k[:, None] * uz))
+                         for c, uz in ((c, rods[c].u_rj @ z0) for c in cols)], dtype=bool)
         cols = cols[~free]
         left = []
         for group in self._capacitance_groups(rods, cols):

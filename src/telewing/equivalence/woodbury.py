@@ -49,15 +49,14 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..fem.dense import (
-    MKL_FROM,
     SINGULAR_PIVOT_RATIO,
     SpdFactor,
     matmul,
-    mkl_available,
     spd_factor,
     spd_inverse_inplace,
     spd_inverse_single,
     to_single_inplace,
+    uses_mkl,
 )
 
 try:  # optional: small dense factorizations are far faster on one BLAS thread
@@ -160,7 +159,7 @@ def regularised_inverse(schur: np.ndarray, u_p: sp.csr_matrix, *,
     k0 = float(np.mean(np.diag(schur)))
     p = (u_p.T @ u_p).tocoo()
     u_p = sp.csr_matrix(u_p)
-    if single and not overwrite and mkl_available() and schur.shape[0] >= MKL_FROM:
+    if single and not overwrite and uses_mkl(schur.shape[0]):
         # beside S_JJ, in one of its triangles: S_JJ and the float32 inverse only
         cols = np.unique(u_p.indices)
         res = spd_inverse_single(schur, p.row, p.col, k0 * p.data, cols)

@@ -51,6 +51,12 @@ def _use_mkl(n: int) -> bool:
     return n >= MKL_FROM and _mkl() is not None
 
 
+def uses_mkl(n: int) -> bool:
+    """True if the functions here hand a matrix of order ``n`` to MKL (:data:`MKL_FROM` on,
+    MKL available): :func:`spd_inverse_single` needs it."""
+    return _use_mkl(n)
+
+
 def _ptr(a: np.ndarray):
     return a.ctypes.data_as(_PD)
 

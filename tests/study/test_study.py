@@ -367,3 +367,37 @@ def test_every_state_is_checked_against_its_own_contact_reference(study):
     assert f"fitness F = {summary['identification']['fitness']:.9f}" in report
     assert "## The rod model at every state, against that state's contact reference" in report
     assert f"| {summary['states'][0]['extension_mm']:g} (identified) |" in report
+
+
+def test_stages_in_child_processes_give_the_same_results(study, tmp_path):
+    """``isolate="always"``: the reference, the identification and the state checks run in
+    child processes (the paper preset does so by default, docs/study.md "Memory at the paper
+    size"); they are recomputed there, report their progress, and agree with the in-process
+    run (separate computations: MKL's threaded sums differ at 1e-11)."""
+    run = tmp_path / "isolated"
+    _copy_cache(study["run"], run, ("mesh", "state", "aero", "point"))
+    messages = []
+    result = run_study(study["config"], run, workers=1, progress=messages.append,
+                       isolate="always")
+    base = study["result"]
+    for stage in ("reference", "identification", "check 1500", "check 2000"):
+        assert result.reused[stage] is False, stage
+    assert any("run in child processes" in m for m in messages)
+    assert sum("identification: iteration" in m for m in messages) >= 2  # from the child
+    np.testing.assert_allclose(result.reference.u_m, base.reference.u_m, rtol=1e-9,
+                               atol=1e-9 * np.abs(base.reference.u_m).max())
+    a, b = result.identification, base.identification
+    assert a.fitness == pytest.approx(b.fitness, rel=1e-9)
+    for name in ("youngs_modulus_pa", "gap_m", "length_coefficient"):
+        assert getattr(a.parameters, name) == pytest.approx(getattr(b.parameters, name),
+                                                            rel=1e-9)
+    for c, d in zip(result.state_checks, base.state_checks, strict=True):
+        if d is None:
+            assert c is None
+            continue
+        assert c.misses == d.misses
+        assert c.correlation.static.max_abs_error == pytest.approx(
+            d.correlation.static.max_abs_error, rel=1e-6)
+        np.testing.assert_allclose(c.correlation.equivalent_hz, d.correlation.equivalent_hz,
+                                   rtol=1e-7)
+    assert all(result.reused[f"point {k}"] for k in result.point_keys)

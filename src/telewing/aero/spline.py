@@ -129,8 +129,11 @@ def infinite_plate_spline(source_points_m, target_points_m) -> SplineMatrices:
     basis_x = np.hstack([dphi_dx, np.zeros_like(ones), ones, np.zeros_like(ones)])
     # G = B S^-1 [I; 0] with S symmetric: solve S X = B^T for the targets' rows (2 n_targets
     # right-hand sides) instead of forming S^-1 [I; 0] (n_sources of them, and a second
-    # (n + 3)^2 array).
-    x = scipy.linalg.solve(system, np.vstack([basis_w, basis_x]).T, assume_a="sym",
+    # (n + 3)^2 array). LU with partial pivoting, not the symmetric-indefinite (Bunch-Kaufman)
+    # factorization that S's symmetry would allow: LAPACK's blocked getrf runs 3.7 times
+    # faster than sysv at the paper preset's 7,384 unknowns (6.0 s against 22.3 s on 2 cores),
+    # at the same backward stability.
+    x = scipy.linalg.solve(system, np.vstack([basis_w, basis_x]).T, assume_a="gen",
                            overwrite_a=True)  # (n + 3, 2 n_targets)
     m = t.shape[0]
     return SplineMatrices(g_w=x[:n, :m].T.copy(), g_x=x[:n, m:].T / scale)

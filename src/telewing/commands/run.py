@@ -55,6 +55,13 @@ def register(subparsers) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://host:port) instead of local "
                         "processes; needs telewing[dask]")
+    from ..study.isolated import ISOLATE_CHOICES, ISOLATE_FROM_NODES
+
+    p.add_argument("--isolate", default="auto", choices=ISOLATE_CHOICES,
+                   help="run the contact reference, the identification and the per-state "
+                        "checks in child processes, so that the memory their solvers keep is "
+                        f"returned (default auto: on meshes of {ISOLATE_FROM_NODES:,} nodes or "
+                        "more, such as the paper preset)")
     p.add_argument("--quiet", action="store_true", help="print only the final table")
     p.add_argument("--force", action="store_true",
                    help="write into a folder that is not a telewing run folder (one with "
@@ -125,6 +132,8 @@ def resume_command(args) -> str:
         parts += ["--workers", str(args.workers)]
     if args.scheduler:
         parts += ["--scheduler", args.scheduler]
+    if getattr(args, "isolate", "auto") != "auto":
+        parts += ["--isolate", args.isolate]
     parts += [flag for flag, on in (("--quiet", args.quiet), ("--force", args.force)) if on]
     return shlex.join(parts)
 
@@ -199,7 +208,7 @@ def run(args) -> int:
         if retired:
             progress(f"run folder: removed {', '.join(retired)} of a run with other settings")
         result = run_study(config, out, workers=workers, scheduler=args.scheduler,
-                           progress=progress)
+                           progress=progress, isolate=args.isolate)
         progress("writing outputs")
         written = write_outputs(result, progress=progress)
     except KeyboardInterrupt:

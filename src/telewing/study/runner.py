@@ -28,8 +28,13 @@ or a Dask distributed cluster (``scheduler="tcp://host:8786"``, through
 are submitted as soon as the state is done. Tasks receive and return plain pickles
 (:func:`telewing.study.cache.dumps`); only the calling process writes files.
 
-The mesh, the contact reference and the identification run in the calling process (they are
-single tasks). Computation does not print: progress is reported through ``progress(message)``.
+The mesh, the contact reference, the identification and the per-state contact checks are
+single tasks. On a large mesh (``isolate="auto"``: from
+:data:`~telewing.study.isolated.ISOLATE_FROM_NODES` nodes) the last three each run in a child
+process of their own (:mod:`telewing.study.isolated`), so that the memory their solvers keep
+is returned when they end (docs/study.md, "Memory at the paper size"); otherwise, and with
+``isolate="never"``, in the calling process. Computation does not print: progress is reported
+through ``progress(message)``.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ from ..equivalence.pso import SwarmState
 from ..geometry.model import WingMesh
 from .cache import StageStore, dumps, loads, settings_key
 from .flutter_stage import FlutterPointResult, flutter_point, state_aerodynamics
+from .isolated import isolation_wanted, run_isolated
 from .settings import (
     AeroSettings,
     BasisSettings,
@@ -209,6 +215,26 @@ def _point_task(payload: bytes) -> bytes:
                                aero))
 
 
+# The single heavy tasks: ``task(payload, say) -> result``, in this process or in a child
+# (:func:`telewing.study.isolated.run_isolated`).
+
+
+def _reference_task(payload, say):
+    wing, settings = payload
+    return reference_stage(wing, settings)
+
+
+def _identification_task(payload, say):
+    wing, reference, settings, folder, key = payload
+    return _resumable_identification(wing, reference, settings, StageStore(folder, say), key,
+                                     say)
+
+
+def _check_task(payload, say):
+    wing, extension_m, parameters, settings = payload
+    return check_state(wing, extension_m, parameters, settings)
+
+
 # ---------------------------------------------------------------------------------- driver
 
 
@@ -284,7 +310,7 @@ def _timed(wall: dict, name: str, fn):
 
 
 def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | None = None,
-              progress: Progress | None = None) -> StudyResult:
+              progress: Progress | None = None, isolate: str = "auto") -> StudyResult:
     """Run (or resume) the whole study in ``run_dir``.
 
     Parameters
@@ -298,12 +324,22 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         Dask distributed scheduler address (see :func:`study_executor`).
     progress : callable, optional
         ``progress(message)`` for every stage, swarm iteration block, state and point.
+    isolate : {"auto", "always", "never"}
+        Whether the contact reference, the identification and each per-state check run in a
+        child process of their own (``auto``: on meshes of at least
+        :data:`~telewing.study.isolated.ISOLATE_FROM_NODES` nodes). The results are the same.
 
     Returns
     -------
     StudyResult
+
+    Raises
+    ------
+    ValueError
+        If ``isolate`` is not one of the three choices.
     """
     say = progress or (lambda message: None)
+    isolation_wanted(isolate, 0)  # a bad choice fails before anything runs
     run_dir = Path(run_dir)
     store = StageStore.create(run_dir, report=say)  # an unusable cache file: one line
     (run_dir / "summary.json").unlink(missing_ok=True)  # not complete until rewritten
@@ -319,16 +355,28 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
 
     say("mesh: meshing the wing" if not store.has("mesh", keys["mesh"]) else "mesh: cached")
     wing = stage("mesh", lambda: mesh_stage(config.wing_settings()))
-    say(f"mesh: {wing.mesh.nodes_m.shape[0]} nodes")
+    n_nodes = wing.mesh.nodes_m.shape[0]
+    apart = isolation_wanted(isolate, n_nodes)
+    say(f"mesh: {n_nodes} nodes" + (
+        "; the reference, the identification and the state checks run in child processes "
+        "(their solvers' memory is returned when each ends)" if apart else ""))
+
+    def heavy(name, task, payload):
+        if apart:
+            return run_isolated(name, task, payload, say)
+        return task(payload, say)
+
     say("reference: contact static solve and modes at "
         f"e = {1e3 * config.geometry.extension_min_m:g} mm")
-    reference = stage("reference", lambda: reference_stage(wing, ReferenceSettings.of(config)))
+    reference = stage("reference", lambda: heavy(
+        "reference", _reference_task, (wing, ReferenceSettings.of(config))))
 
     say(f"identification: swarm of {config.identification.n_particles} x "
         f"{config.identification.n_iterations}")
-    ident = stage("identification", lambda: _resumable_identification(
-        wing, reference, IdentificationStageSettings.of(config), store, keys["identification"],
-        say))
+    ident = stage("identification", lambda: heavy(
+        "identification", _identification_task,
+        (wing, reference, IdentificationStageSettings.of(config), store.folder,
+         keys["identification"])))
     store.drop_checkpoint("identification", keys["identification"])  # its result is stored
     ident = replace(ident, reference_state=flutter_state(ident.reference_state, wing, config))
 
@@ -361,7 +409,8 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     with study_executor(workers, scheduler) as executor:
         run_tasks(tasks, wanted, store, executor, finished, done)
     wall["sweep"] = time.perf_counter() - t_sweep
-    checks = _state_checks(config, store, keys["identification"], wing, ident, reused, wall, say)
+    checks = _state_checks(config, store, keys["identification"], wing, ident, reused, wall, say,
+                           heavy)
     states = [done[("state", (i,))] for i in range(len(config.study.extensions_m))]
     points = [ref for ref in wanted if ref[0] == "point"]
     return StudyResult(
@@ -527,11 +576,13 @@ def _resumable_identification(wing: WingMesh, reference: ReferenceResult,
         on_state=lambda state: store.save_checkpoint("identification", key, state))
 
 
-def _state_checks(config, store, identification_key, wing, ident, reused, wall, say) -> tuple:
+def _state_checks(config, store, identification_key, wing, ident, reused, wall, say,
+                  heavy) -> tuple:
     """The correlation of every state but the identified one with its own contact reference
-    (``[study] correlate_states``), one at a time in this process (each is a contact solve:
-    at the paper size about 9 GiB). None for the identified extension (its correlation is the
-    identification's) and for every state when the check is off."""
+    (``[study] correlate_states``), one at a time (each is a contact solve: at the paper size
+    about 9 GiB), each through ``heavy(name, task, payload)`` (in this process or a child).
+    None for the identified extension (its correlation is the identification's) and for every
+    state when the check is off."""
     extensions = config.study.extensions_m
     if not config.study.correlate_states:
         return (None,) * len(extensions)
@@ -544,7 +595,8 @@ def _state_checks(config, store, identification_key, wing, ident, reused, wall, 
         name = f"check {1e3 * e:g}"
         value, hit = store.get_or_compute(
             "check", check_key(config, identification_key, e),
-            lambda e=e: check_state(wing, e, ident.parameters, CheckSettings.of(config)))
+            lambda e=e, name=name: heavy(name, _check_task,
+                                         (wing, e, ident.parameters, CheckSettings.of(config))))
         reused[name] = hit
         verdict = "all bounds hold" if not value.misses else "; ".join(value.misses)
         say(f"{name} mm: {'reused' if hit else 'done'} against the contact reference there: "

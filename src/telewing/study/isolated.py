@@ -1,0 +1,125 @@
+"""Run one heavy stage in a child process, so that the memory its solvers keep goes with it.
+
+A contact solve or the swarm's set-up at the paper size leaves memory behind in the process
+that ran it: allocator pools and sparse-solver data that Python never sees and that the
+C libraries do not hand back (measured at the paper size: about 2.5 GiB after the contact
+reference, about 3 GiB more after each per-state contact check; docs/study.md, "Memory at
+the paper size"). Releasing PARDISO's memory explicitly (phase -1) is not an option: it also
+breaks factorizations that are still in use. A child process that ends returns all of it to
+the system, so the study runs these stages (the reference, the identification, each per-state
+check) in a child of its own when the mesh is large (:func:`isolation_wanted`).
+
+The child is started with the ``spawn`` method (a fresh interpreter: forking a process whose
+MKL / OpenMP threads already run is not safe). It receives its input as a pickle, reports
+progress lines back through a pipe and returns its result as a pickle; an exception raised in
+the child is raised again in the caller, and a child that dies (killed by the system when
+memory runs out) is reported as a :class:`RuntimeError` naming the stage and the exit code.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable
+
+from .cache import dumps, loads
+
+#: ``isolate="auto"`` runs the heavy stages in child processes from this many mesh nodes on
+#: (the paper preset has 194,175, medium 33,525: there a process keeps about 0.6 GiB after
+#: the reference, which is not worth a child's start-up).
+ISOLATE_FROM_NODES = 100_000
+
+ISOLATE_CHOICES = ("auto", "always", "never")
+
+
+def isolation_wanted(isolate: str, n_nodes: int) -> bool:
+    """Whether the heavy stages run in child processes.
+
+    Parameters
+    ----------
+    isolate : {"auto", "always", "never"}
+        ``auto``: from :data:`ISOLATE_FROM_NODES` mesh nodes on.
+    n_nodes : int
+        Nodes of the wing mesh.
+
+    Raises
+    ------
+    ValueError
+        If ``isolate`` is not one of :data:`ISOLATE_CHOICES`.
+    """
+    if isolate not in ISOLATE_CHOICES:
+        raise ValueError(f"isolate must be one of {', '.join(ISOLATE_CHOICES)}; got {isolate!r}")
+    return isolate == "always" or (isolate == "auto" and n_nodes >= ISOLATE_FROM_NODES)
+
+
+def _child(target: Callable, payload: bytes, connection) -> None:
+    """The child's side: run ``target(loads(payload), say)`` and send back its result (as
+    :func:`~telewing.study.cache.dumps` bytes: the meshes hold mapping proxies, which plain
+    pickle refuses) or its error."""
+    def say(message: str) -> None:
+        connection.send(("progress", message))
+
+    try:
+        result = dumps(target(loads(payload), say))
+    except BaseException as exc:  # noqa: BLE001 - delivered to the parent
+        try:
+            connection.send(("error", exc))
+        except Exception:  # noqa: BLE001 - an exception that cannot be pickled
+            connection.send(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
+    else:
+        connection.send(("result", result))
+    finally:
+        connection.close()
+
+
+def run_isolated(name: str, target: Callable, payload, say: Callable[[str], None]):
+    """``target(payload, say)`` in a fresh child process; its return value.
+
+    Parameters
+    ----------
+    name : str
+        The stage, for the error message of a child that dies.
+    target : callable
+        A module-level function ``target(payload, say) -> result``; ``payload`` and the result
+        must pickle, ``say(message)`` sends a progress line to the caller.
+    payload
+        The input of ``target``.
+    say : callable
+        ``say(message)`` in the caller, for every progress line of the child.
+
+    Raises
+    ------
+    RuntimeError
+        If the child ends without a result (killed, out of memory).
+    BaseException
+        What ``target`` raised in the child.
+    """
+    context = multiprocessing.get_context("spawn")
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_child, args=(target, dumps(payload), send),
+                              name=f"telewing {name}")
+    process.start()
+    send.close()  # the child holds the only writing end: its death ends recv() with EOFError
+    try:
+        while True:
+            try:
+                kind, value = receive.recv()
+            except EOFError:
+                process.join()
+                raise RuntimeError(
+                    f"{name}: its child process ended without a result (exit code "
+                    f"{process.exitcode}; a negative code is the signal that killed it, "
+                    f"-9 usually the system running out of memory)") from None
+            if kind == "progress":
+                say(value)
+                continue
+            process.join()
+            if kind == "error":
+                raise value
+            return loads(value)
+    except BaseException:
+        if process.is_alive():
+            process.terminate()
+        process.join()
+        raise
+    finally:
+        receive.close()

@@ -1,0 +1,55 @@
+"""Heavy stages in child processes (telewing.study.isolated): results, progress lines and
+errors come back; a child that dies is reported, not waited for."""
+
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from telewing.study.isolated import ISOLATE_FROM_NODES, isolation_wanted, run_isolated
+
+
+def _square(payload, say):
+    say(f"squaring {payload['x'].size} values in process {os.getpid()}")
+    return {"y": payload["x"] ** 2, "pid": os.getpid()}
+
+
+def _fails(payload, say):
+    say("about to fail")
+    raise ValueError(f"bad payload {payload}")
+
+
+def _dies(payload, say):
+    say("about to be killed")
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def test_result_and_progress_come_back_from_a_child():
+    lines = []
+    x = np.arange(1e5)
+    out = run_isolated("square", _square, {"x": x}, lines.append)
+    assert out["pid"] != os.getpid()
+    np.testing.assert_array_equal(out["y"], x**2)
+    assert lines == [f"squaring 100000 values in process {out['pid']}"]
+
+
+def test_an_exception_in_the_child_is_raised_in_the_caller():
+    lines = []
+    with pytest.raises(ValueError, match="bad payload 7"):
+        run_isolated("fails", _fails, 7, lines.append)
+    assert lines == ["about to fail"]
+
+
+def test_a_child_that_dies_is_reported_with_its_signal():
+    with pytest.raises(RuntimeError, match=r"dies: its child process ended without a "
+                                           r"result \(exit code -9"):
+        run_isolated("dies", _dies, None, lambda line: None)
+
+
+def test_when_stages_are_isolated():
+    assert not isolation_wanted("auto", ISOLATE_FROM_NODES - 1)
+    assert isolation_wanted("auto", ISOLATE_FROM_NODES)
+    assert isolation_wanted("always", 10) and not isolation_wanted("never", 10**6)
+    with pytest.raises(ValueError, match="isolate must be one of auto, always, never; got 'yes'"):
+        isolation_wanted("yes", 10)

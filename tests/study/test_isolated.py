@@ -53,3 +53,41 @@ def test_when_stages_are_isolated():
     assert isolation_wanted("always", 10) and not isolation_wanted("never", 10**6)
     with pytest.raises(ValueError, match="isolate must be one of auto, always, never; got 'yes'"):
         isolation_wanted("yes", 10)
+
+
+def _parent_of_a_long_child(payload, say):
+    """Runs in a child: starts a grandchild that would sleep for a minute, reports its pid,
+    then dies outright (SIGKILL: no clean-up of its own)."""
+    import threading
+
+    def report_then_die():
+        import time
+        time.sleep(3.0)  # the grandchild is running by now
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    threading.Thread(target=report_then_die, daemon=True).start()
+    return run_isolated("long", _long, payload, say)
+
+
+def _long(payload, say):
+    import time
+    say(str(os.getpid()))
+    time.sleep(60.0)
+
+
+def test_a_child_ends_when_its_parent_is_killed():
+    import time
+    pids = []
+    with pytest.raises(RuntimeError, match="exit code -9"):
+        run_isolated("parent", _parent_of_a_long_child, None, pids.append)
+    grandchild = int(pids[0])
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline:
+        try:
+            os.kill(grandchild, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.2)
+    else:
+        os.kill(grandchild, signal.SIGKILL)
+        pytest.fail("the orphaned child was still running 10 s after its parent was killed")

@@ -202,17 +202,23 @@ def run(args) -> int:
     from ..equivalence.states import ACCURACY_BOUNDS
     from ..equivalence.wing import prepare_wing_fitness
     from ..fem.dofs import build_dof_map
-    from ..study.runner import check_state
+    from ..study.isolated import isolation_wanted, run_isolated
+    from ..study.runner import check_task, reference_task
     from ..study.settings import CheckSettings, IdentificationStageSettings, ReferenceSettings
-    from ..study.stages import identification_stage, mesh_stage, reference_stage
+    from ..study.stages import identification_stage, mesh_stage
 
     t0 = time.perf_counter()
     wing = mesh_stage(config.wing_settings())
     e_mm = 1e3 * config.geometry.extension_min_m
     _say(f"{args.preset} wing at e = {e_mm:g} mm: {wing.mesh.n_nodes} nodes, "
          f"{build_dof_map(wing.mesh).n_dofs} DOFs ({time.perf_counter() - t0:.1f} s)")
+    apart = isolation_wanted("auto", wing.mesh.n_nodes)
+
+    def heavy(name, task, payload):  # a large mesh: in a child, whose memory is returned
+        return run_isolated(name, task, payload, _say) if apart else task(payload, _say)
+
     ref_settings = ReferenceSettings.of(config)
-    reference = reference_stage(wing, ref_settings)
+    reference = heavy("reference", reference_task, (wing, ref_settings))
     if not reference.static_converged:
         return _fail("the contact reference did not converge")
     closed = reference.closed_fraction
@@ -252,10 +258,19 @@ def run(args) -> int:
     _say_pairs(corr)
     _say("accuracy bounds: " + verdict(ACCURACY_BOUNDS.misses(corr)))
 
+    b = swarm.bounds
+    n_h, n_a, n_e = args.grid
+    grid = scan_gap_and_coefficient(fitness, p.youngs_modulus_pa, np.linspace(*b.gap_m, n_h),
+                                    np.linspace(*b.length_coefficient, n_a))
+    modulus = scan_modulus(fitness, np.geomspace(*b.youngs_modulus_pa, n_e), p.gap_m,
+                           p.length_coefficient)
+    fitness.fast.close()  # before the checks: each is a contact solve of its own
+
     states = []
     check = CheckSettings.of(config)
     for e_mm_state in args.extension:
-        sc = check_state(wing, 1e-3 * e_mm_state, p, check)
+        sc = heavy(f"check {e_mm_state:g}", check_task,
+                   (wing, 1e-3 * e_mm_state, p, check))
         c = sc.correlation
         _say(f"e = {e_mm_state:g} mm: {sc.n_rods} rods, contact closed "
              f"{sc.closed_fraction[0]:.1%} / {sc.closed_fraction[1]:.1%}, static error "
@@ -266,13 +281,6 @@ def run(args) -> int:
         _say(f"e = {e_mm_state:g} mm accuracy bounds: " + verdict(sc.misses))
         states.append(sc)
 
-    b = swarm.bounds
-    n_h, n_a, n_e = args.grid
-    grid = scan_gap_and_coefficient(fitness, p.youngs_modulus_pa, np.linspace(*b.gap_m, n_h),
-                                    np.linspace(*b.length_coefficient, n_a))
-    modulus = scan_modulus(fitness, np.geomspace(*b.youngs_modulus_pa, n_e), p.gap_m,
-                           p.length_coefficient)
-    fitness.fast.close()
     try:
         _write_outputs(out_dir, args, config, wing, ident, grid, modulus, states)
     except OSError as exc:

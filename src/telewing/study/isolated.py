@@ -14,11 +14,15 @@ MKL / OpenMP threads already run is not safe). It receives its input as a pickle
 progress lines back through a pipe and returns its result as a pickle; an exception raised in
 the child is raised again in the caller, and a child that dies (killed by the system when
 memory runs out) is reported as a :class:`RuntimeError` naming the stage and the exit code.
+A child whose parent is gone (killed outright) ends itself within a second.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from collections.abc import Callable
 
 from .cache import dumps, loads
@@ -51,10 +55,22 @@ def isolation_wanted(isolate: str, n_nodes: int) -> bool:
     return isolate == "always" or (isolate == "auto" and n_nodes >= ISOLATE_FROM_NODES)
 
 
-def _child(target: Callable, payload: bytes, connection) -> None:
+def _exit_with_parent(parent_pid: int, period_s: float = 1.0) -> None:
+    """(Thread of the child.) End the child when its parent is gone: a parent killed outright
+    (SIGKILL, the OOM killer) cannot stop it, and an orphan would compute on, holding its
+    memory, for nothing."""
+    while True:
+        time.sleep(period_s)
+        if os.getppid() != parent_pid:
+            os._exit(1)
+
+
+def _child(target: Callable, payload: bytes, connection, parent_pid: int) -> None:
     """The child's side: run ``target(loads(payload), say)`` and send back its result (as
     :func:`~telewing.study.cache.dumps` bytes: the meshes hold mapping proxies, which plain
     pickle refuses) or its error."""
+    threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
+
     def say(message: str) -> None:
         connection.send(("progress", message))
 
@@ -95,7 +111,7 @@ def run_isolated(name: str, target: Callable, payload, say: Callable[[str], None
     """
     context = multiprocessing.get_context("spawn")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(target, dumps(payload), send),
+    process = context.Process(target=_child, args=(target, dumps(payload), send, os.getpid()),
                               name=f"telewing {name}")
     process.start()
     send.close()  # the child holds the only writing end: its death ends recv() with EOFError

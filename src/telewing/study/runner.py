@@ -215,22 +215,27 @@ def _point_task(payload: bytes) -> bytes:
                                aero))
 
 
-# The single heavy tasks: ``task(payload, say) -> result``, in this process or in a child
-# (:func:`telewing.study.isolated.run_isolated`).
+# The single heavy tasks, ``task(payload, say) -> result``: run in this process or in a child
+# (:func:`telewing.study.isolated.run_isolated`; ``telewing identify`` runs them too).
 
 
-def _reference_task(payload, say):
+def reference_task(payload, say):
+    """:func:`~telewing.study.stages.reference_stage` of ``payload = (wing, settings)``."""
     wing, settings = payload
     return reference_stage(wing, settings)
 
 
-def _identification_task(payload, say):
+def identification_task(payload, say):
+    """The resumable identification of ``payload = (wing, reference, settings, folder, key)``:
+    the swarm's checkpoints go to the cache folder ``folder`` under ``key``, its progress to
+    ``say``."""
     wing, reference, settings, folder, key = payload
     return _resumable_identification(wing, reference, settings, StageStore(folder, say), key,
                                      say)
 
 
-def _check_task(payload, say):
+def check_task(payload, say):
+    """:func:`check_state` of ``payload = (wing, extension_m, parameters, settings)``."""
     wing, extension_m, parameters, settings = payload
     return check_state(wing, extension_m, parameters, settings)
 
@@ -369,12 +374,12 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     say("reference: contact static solve and modes at "
         f"e = {1e3 * config.geometry.extension_min_m:g} mm")
     reference = stage("reference", lambda: heavy(
-        "reference", _reference_task, (wing, ReferenceSettings.of(config))))
+        "reference", reference_task, (wing, ReferenceSettings.of(config))))
 
     say(f"identification: swarm of {config.identification.n_particles} x "
         f"{config.identification.n_iterations}")
     ident = stage("identification", lambda: heavy(
-        "identification", _identification_task,
+        "identification", identification_task,
         (wing, reference, IdentificationStageSettings.of(config), store.folder,
          keys["identification"])))
     store.drop_checkpoint("identification", keys["identification"])  # its result is stored
@@ -595,7 +600,7 @@ def _state_checks(config, store, identification_key, wing, ident, reused, wall, 
         name = f"check {1e3 * e:g}"
         value, hit = store.get_or_compute(
             "check", check_key(config, identification_key, e),
-            lambda e=e, name=name: heavy(name, _check_task,
+            lambda e=e, name=name: heavy(name, check_task,
                                          (wing, e, ident.parameters, CheckSettings.of(config))))
         reused[name] = hit
         verdict = "all bounds hold" if not value.misses else "; ".join(value.misses)

@@ -14,8 +14,12 @@ IDENTIFIED = RodParameters(263193.8179e6, 1.0e-3, 7.816068378)
 
 
 @pytest.fixture(scope="module")
-def at_2000():
-    wing = build_wing_mesh(preset("coarse"))
+def wing():
+    return build_wing_mesh(preset("coarse"))
+
+
+@pytest.fixture(scope="module")
+def at_2000(wing):
     return correlate_state(wing, 2.0, IDENTIFIED)
 
 
@@ -47,3 +51,27 @@ def test_bounds_name_every_figure_they_miss(at_2000):
     loose = AccuracyBounds(max_static_error=1.0, max_frequency_error=1.0, min_paired_mac=0.0,
                            max_off_pair_mac=1.0)
     assert loose.misses(c) == ()
+
+
+def test_a_state_s_stored_modes_give_the_same_check(wing, at_2000):
+    """The study passes the morph state's stored modes (node translations and classes) instead
+    of solving the rod model's modes again; the correlation is the same."""
+    from telewing.config import Config
+    from telewing.equivalence.correlation import ModeTranslations
+    from telewing.study.settings import StateSettings
+    from telewing.study.stages import state_stage
+
+    state = state_stage(wing, 2.0, IDENTIFIED, StateSettings.of(Config()))
+    stored = correlate_state(wing, 2.0, IDENTIFIED,
+                             eq_modes=ModeTranslations(state.frequencies_hz,
+                                                       state.mode_shapes_m),
+                             eq_classes=state.classes)
+    a, b = stored.correlation, at_2000.correlation
+    assert stored.misses == at_2000.misses and stored.n_rods == at_2000.n_rods
+    np.testing.assert_array_equal(a.equivalent_mode_index, b.equivalent_mode_index)
+    np.testing.assert_allclose(a.equivalent_hz, b.equivalent_hz, rtol=1e-9)
+    np.testing.assert_allclose(a.modal.mac, b.modal.mac, atol=1e-9)
+    # the contact reference is solved again in each call (measured: 1.2e-7 apart)
+    assert a.static.max_abs_error == pytest.approx(b.static.max_abs_error, rel=1e-6)
+    with pytest.raises(ValueError, match="eq_modes and eq_classes go together"):
+        correlate_state(wing, 2.0, IDENTIFIED, eq_classes=state.classes)

@@ -270,7 +270,7 @@ def run(args) -> int:
     check = CheckSettings.of(config)
     for e_mm_state in args.extension:
         sc = heavy(f"check {e_mm_state:g}", check_task,
-                   (wing, 1e-3 * e_mm_state, p, check))
+                   (wing, 1e-3 * e_mm_state, p, check, None))
         c = sc.correlation
         _say(f"e = {e_mm_state:g} mm: {sc.n_rods} rods, contact closed "
              f"{sc.closed_fraction[0]:.1%} / {sc.closed_fraction[1]:.1%}, static error "

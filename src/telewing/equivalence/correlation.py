@@ -43,6 +43,38 @@ from .fitness import DEFAULT_MEASURE, MEASURES, all_criteria, focus_dofs
 NORMALISATIONS = ("focus_max", "magnitude_focus_max", "local")
 
 
+@dataclass(frozen=True)
+class ModeTranslations:
+    """Stored modes: frequencies and the node translations of mass-normalised mode shapes,
+    which is all the modal correlation reads (a morph state keeps its modes so:
+    ``StateResult.mode_shapes_m``).
+
+    Attributes
+    ----------
+    frequencies_hz : ndarray, shape (n_modes,)
+        Natural frequencies [Hz].
+    translations_m : ndarray, shape (n_modes, n_nodes, 3)
+        ux, uy, uz of every node [m per unit modal coordinate].
+    """
+
+    frequencies_hz: np.ndarray
+    translations_m: np.ndarray
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.frequencies_hz.shape[0])
+
+
+def _shapes_on_translations(modes, dofmap: DofMap, modes_index: np.ndarray) -> np.ndarray:
+    """(n_nodes * 3, k) node-major translations of the modes ``modes_index`` of a ModalSolution
+    (its DOF vectors) or of :class:`ModeTranslations`."""
+    if isinstance(modes, ModeTranslations):
+        t = np.asarray(modes.translations_m)[modes_index]
+        return t.reshape(t.shape[0], -1).T
+    common = dofmap.dofs(np.arange(dofmap.index.shape[0]), (0, 1, 2))
+    return modes.phi[np.ix_(common, modes_index)]
+
+
 def mac_matrix(phi_ref: np.ndarray, phi_eq: np.ndarray) -> np.ndarray:
     """Modal assurance criterion matrix.
 
@@ -335,9 +367,10 @@ def correlate_responses(
         Nodes of the static comparison.
     u_ref, u_eq : ndarray, shape (n_dofs,)
         Static solutions of the reference and the equivalent model [m, rad].
-    ref_modes, modes : ModalSolution
-        Mass-normalised modes of the reference (at least ``n_modes``) and of the equivalent
-        model.
+    ref_modes : ModalSolution
+        Mass-normalised modes of the reference (at least ``n_modes``).
+    modes : ModalSolution or ModeTranslations
+        Mass-normalised modes of the equivalent model (only their translations are compared).
     n_modes : int
         Modes compared: the first ``n_modes`` of each, or with both ``ref_classes`` and
         ``eq_classes`` the first ``n_modes`` out-of-plane modes (bending, torsion) of each.
@@ -389,9 +422,10 @@ def correlate_responses(
     else:
         selection = "first"
         i_ref = i_eq = np.arange(n_modes)
-    common = dofmap.dofs(np.arange(dofmap.index.shape[0]), (0, 1, 2))
-    modal = correlate_modes(ref_modes.frequencies_hz[i_ref], ref_modes.phi[np.ix_(common, i_ref)],
-                            modes.frequencies_hz[i_eq], modes.phi[np.ix_(common, i_eq)])
+    modal = correlate_modes(ref_modes.frequencies_hz[i_ref],
+                            _shapes_on_translations(ref_modes, dofmap, np.asarray(i_ref)),
+                            modes.frequencies_hz[i_eq],
+                            _shapes_on_translations(modes, dofmap, np.asarray(i_eq)))
     return Correlation(focus_nodes=focus, u_reference=u_ref, u_equivalent=u_eq,
                        fitness=criteria[measure], criterion=measure, criteria=criteria,
                        static=static, modal=modal,

@@ -20,7 +20,8 @@ import numpy as np
 from ..contact.reference import build_reference_model, reference_modes, reference_static
 from ..contact.wing import DEFAULT_SUPPORTS, SupportSettings
 from ..geometry.model import WingMesh
-from ..modal.classes import wing_mode_classes
+from ..modal.classes import ModeClasses, wing_mode_classes
+from .correlation import ModeTranslations
 from .fitness import DEFAULT_MEASURE
 from .rods import DEFAULT_AREA_M2, RodParameters
 from .wing import Correlation, build_equivalent_model, correlate, equivalent_modes
@@ -116,6 +117,8 @@ def correlate_state(
     wing_side_move: str = "offset_rods",
     measure: str = DEFAULT_MEASURE,
     bounds: AccuracyBounds = ACCURACY_BOUNDS,
+    eq_modes: ModeTranslations | None = None,
+    eq_classes: ModeClasses | None = None,
 ) -> StateCorrelation:
     """Solve the contact reference at ``extension_m`` and correlate the rod model there.
 
@@ -142,6 +145,13 @@ def correlate_state(
     measure : str
         Fitness criterion reported as ``correlation.fitness``.
     bounds : AccuracyBounds
+    eq_modes : ModeTranslations, optional
+        The rod model's modes at this extension, already computed with these parameters and
+        settings (the study's morph state: ``StateResult.mode_shapes_m``), with their classes
+        ``eq_classes``; solved here if not given (at the paper size that saves the rod model's
+        eigensolution, about a third of a check).
+    eq_classes : ModeClasses, optional
+        Classes of ``eq_modes`` (required with it).
 
     Returns
     -------
@@ -156,6 +166,8 @@ def correlate_state(
     """
     if base_state not in ("loaded", "touching"):
         raise ValueError(f"base_state must be 'loaded' or 'touching', got {base_state!r}")
+    if (eq_modes is None) != (eq_classes is None):
+        raise ValueError("correlate_state: eq_modes and eq_classes go together")
     t0 = time.perf_counter()
     model = wing.at_extension(extension_m)
     ref = build_reference_model(model, supports)
@@ -167,8 +179,9 @@ def correlate_state(
     ref_classes = wing_mode_classes(model.mesh, ref.dofmap, ref.m, ref_modes.phi)
     eq = build_equivalent_model(model, parameters, supports, area_m2=area_m2,
                                 wing_side_move=wing_side_move)
-    eq_modes = equivalent_modes(eq, modes_computed)
-    eq_classes = wing_mode_classes(model.mesh, eq.dofmap, eq.m, eq_modes.phi)
+    if eq_modes is None:
+        eq_modes = equivalent_modes(eq, modes_computed)
+        eq_classes = wing_mode_classes(model.mesh, eq.dofmap, eq.m, eq_modes.phi)
     corr = correlate(ref, static.u, ref_modes, eq, n_modes, pressure_pa=pressure_pa,
                      eq_modes=eq_modes, ref_classes=ref_classes, eq_classes=eq_classes,
                      measure=measure)

@@ -73,7 +73,7 @@ from ..fem.modal import ModalSolution, solve_modes
 from ..fem.static import solve_static
 from ..geometry.model import WingModel
 from ..modal.classes import ModeClasses
-from .correlation import Correlation, correlate_responses
+from .correlation import Correlation, ModeTranslations, correlate_responses
 from .fitness import DEFAULT_MEASURE
 from .identify import IdentificationResult
 from .pso import SwarmState
@@ -361,7 +361,7 @@ def correlate(
     *,
     pressure_pa: float = 1.0,
     normalisation: str = "focus_max",
-    eq_modes: ModalSolution | None = None,
+    eq_modes: ModalSolution | ModeTranslations | None = None,
     ref_classes: ModeClasses | None = None,
     eq_classes: ModeClasses | None = None,
     measure: str = DEFAULT_MEASURE,
@@ -387,8 +387,10 @@ def correlate(
     normalisation : str
         Static error normalisation, one of
         :data:`telewing.equivalence.correlation.NORMALISATIONS` (default ``"focus_max"``).
-    eq_modes : ModalSolution, optional
-        Precomputed modes of ``eq``; solved if not given (required with ``eq_classes``).
+    eq_modes : ModalSolution or ModeTranslations, optional
+        Precomputed modes of ``eq`` (a morph state's stored ones:
+        :class:`telewing.equivalence.correlation.ModeTranslations`); solved if not given
+        (required with ``eq_classes``).
     ref_classes, eq_classes : ModeClasses, optional
         Classes of every mode of ``ref_modes`` and of ``eq_modes``
         (:func:`telewing.modal.classes.wing_mode_classes`); with both, the out-of-plane wing

@@ -28,7 +28,7 @@ from collections.abc import Callable
 from .cache import dumps, loads
 
 #: ``isolate="auto"`` runs the heavy stages in child processes from this many mesh nodes on
-#: (the paper preset has 194,175, medium 33,525: there a process keeps about 0.6 GiB after
+#: (the paper preset has 202,171, medium 33,525: there a process keeps about 0.6 GiB after
 #: the reference, which is not worth a child's start-up).
 ISOLATE_FROM_NODES = 100_000
 

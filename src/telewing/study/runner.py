@@ -235,9 +235,9 @@ def identification_task(payload, say):
 
 
 def check_task(payload, say):
-    """:func:`check_state` of ``payload = (wing, extension_m, parameters, settings)``."""
-    wing, extension_m, parameters, settings = payload
-    return check_state(wing, extension_m, parameters, settings)
+    """:func:`check_state` of ``payload = (wing, extension_m, parameters, settings, state)``
+    (``state`` may be None)."""
+    return check_state(*payload)
 
 
 # ---------------------------------------------------------------------------------- driver
@@ -266,17 +266,27 @@ def check_key(config: Config, identification_key: str, extension_m: float) -> st
                         CheckSettings.of(config))
 
 
-def check_state(wing: WingMesh, extension_m: float, parameters, settings: CheckSettings):
+def check_state(wing: WingMesh, extension_m: float, parameters, settings: CheckSettings,
+                state: StateResult | None = None):
     """The rod model of the state at ``extension_m`` [m] against that state's contact
-    reference (a :class:`~telewing.equivalence.states.StateCorrelation`)."""
+    reference (a :class:`~telewing.equivalence.states.StateCorrelation`).
+
+    ``state``: the study's morph state at this extension (same parameters and settings); its
+    stored modes and classes are correlated instead of solving the rod model's modes again.
+    """
+    from ..equivalence.correlation import ModeTranslations
     from ..equivalence.states import correlate_state
 
     st = settings.state
+    stored = {} if state is None else {
+        "eq_modes": ModeTranslations(state.frequencies_hz, state.mode_shapes_m),
+        "eq_classes": state.classes}
     return correlate_state(
         wing, extension_m, parameters, st.supports,
         n_modes=settings.n_correlation_modes, modes_computed=st.n_modes,
         base_state=settings.base_state, pressure_pa=settings.pressure_pa,
-        area_m2=st.area_m2, wing_side_move=st.wing_side_move, measure=settings.fitness)
+        area_m2=st.area_m2, wing_side_move=st.wing_side_move, measure=settings.fitness,
+        **stored)
 
 
 def aero_key(config: Config, state_key_: str) -> str:
@@ -414,9 +424,9 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     with study_executor(workers, scheduler) as executor:
         run_tasks(tasks, wanted, store, executor, finished, done)
     wall["sweep"] = time.perf_counter() - t_sweep
-    checks = _state_checks(config, store, keys["identification"], wing, ident, reused, wall, say,
-                           heavy)
     states = [done[("state", (i,))] for i in range(len(config.study.extensions_m))]
+    checks = _state_checks(config, store, keys["identification"], wing, ident, states, reused,
+                           wall, say, heavy)
     points = [ref for ref in wanted if ref[0] == "point"]
     return StudyResult(
         config=config, run_dir=run_dir, wing=wing, reference=reference, identification=ident,
@@ -581,27 +591,28 @@ def _resumable_identification(wing: WingMesh, reference: ReferenceResult,
         on_state=lambda state: store.save_checkpoint("identification", key, state))
 
 
-def _state_checks(config, store, identification_key, wing, ident, reused, wall, say,
+def _state_checks(config, store, identification_key, wing, ident, states, reused, wall, say,
                   heavy) -> tuple:
     """The correlation of every state but the identified one with its own contact reference
     (``[study] correlate_states``), one at a time (each is a contact solve: at the paper size
-    about 9 GiB), each through ``heavy(name, task, payload)`` (in this process or a child).
-    None for the identified extension (its correlation is the identification's) and for every
-    state when the check is off."""
+    about 9 GiB), each through ``heavy(name, task, payload)`` (in this process or a child),
+    with the modes of that state from ``states`` (not solved again). None for the identified
+    extension (its correlation is the identification's) and for every state when the check
+    is off."""
     extensions = config.study.extensions_m
     if not config.study.correlate_states:
         return (None,) * len(extensions)
     t0 = time.perf_counter()
     out = []
-    for e in extensions:
+    for e, state in zip(extensions, states, strict=True):
         if abs(e - ident.reference_state.extension_m) < 1e-12:
             out.append(None)
             continue
         name = f"check {1e3 * e:g}"
         value, hit = store.get_or_compute(
             "check", check_key(config, identification_key, e),
-            lambda e=e, name=name: heavy(name, check_task,
-                                         (wing, e, ident.parameters, CheckSettings.of(config))))
+            lambda e=e, name=name, state=state: heavy(
+                name, check_task, (wing, e, ident.parameters, CheckSettings.of(config), state)))
         reused[name] = hit
         verdict = "all bounds hold" if not value.misses else "; ".join(value.misses)
         say(f"{name} mm: {'reused' if hit else 'done'} against the contact reference there: "

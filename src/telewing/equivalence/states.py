@@ -148,8 +148,8 @@ def correlate_state(
     eq_modes : ModeTranslations, optional
         The rod model's modes at this extension, already computed with these parameters and
         settings (the study's morph state: ``StateResult.mode_shapes_m``), with their classes
-        ``eq_classes``; solved here if not given (at the paper size that saves the rod model's
-        eigensolution, about a third of a check).
+        ``eq_classes``; solved here if not given (given, the check skips the rod model's
+        eigensolution).
     eq_classes : ModeClasses, optional
         Classes of ``eq_modes`` (required with it).
 

@@ -20,6 +20,7 @@ telewing identify"); the wing's own flags are refused there.
 from __future__ import annotations
 
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -202,7 +203,7 @@ def run(args) -> int:
     from ..equivalence.states import ACCURACY_BOUNDS
     from ..equivalence.wing import prepare_wing_fitness
     from ..fem.dofs import build_dof_map
-    from ..study.isolated import isolation_wanted, run_isolated
+    from ..study.isolated import isolation_wanted, run_stage
     from ..study.runner import check_task, reference_task
     from ..study.settings import CheckSettings, IdentificationStageSettings, ReferenceSettings
     from ..study.stages import identification_stage, mesh_stage
@@ -212,10 +213,8 @@ def run(args) -> int:
     e_mm = 1e3 * config.geometry.extension_min_m
     _say(f"{args.preset} wing at e = {e_mm:g} mm: {wing.mesh.n_nodes} nodes, "
          f"{build_dof_map(wing.mesh).n_dofs} DOFs ({time.perf_counter() - t0:.1f} s)")
-    apart = isolation_wanted("auto", wing.mesh.n_nodes)
-
-    def heavy(name, task, payload):  # a large mesh: in a child, whose memory is returned
-        return run_isolated(name, task, payload, _say) if apart else task(payload, _say)
+    # a large mesh: the contact solves in children, whose memory is returned when they end
+    heavy = partial(run_stage, say=_say, isolated=isolation_wanted("auto", wing.mesh.n_nodes))
 
     ref_settings = ReferenceSettings.of(config)
     reference = heavy("reference", reference_task, (wing, ref_settings))

@@ -139,3 +139,10 @@ def run_isolated(name: str, target: Callable, payload, say: Callable[[str], None
         raise
     finally:
         receive.close()
+
+
+def run_stage(name: str, task: Callable, payload, say: Callable[[str], None], *,
+              isolated: bool):
+    """``task(payload, say)``: in a child process (:func:`run_isolated`) when ``isolated``, else
+    in this process; the same result either way."""
+    return run_isolated(name, task, payload, say) if isolated else task(payload, say)

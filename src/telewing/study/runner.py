@@ -44,6 +44,7 @@ from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 from .. import __version__
@@ -52,7 +53,7 @@ from ..equivalence.pso import SwarmState
 from ..geometry.model import WingMesh
 from .cache import StageStore, dumps, loads, settings_key
 from .flutter_stage import FlutterPointResult, flutter_point, state_aerodynamics
-from .isolated import isolation_wanted, run_isolated
+from .isolated import isolation_wanted, run_stage
 from .settings import (
     AeroSettings,
     BasisSettings,
@@ -376,10 +377,7 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         "; the reference, the identification and the state checks run in child processes "
         "(their solvers' memory is returned when each ends)" if apart else ""))
 
-    def heavy(name, task, payload):
-        if apart:
-            return run_isolated(name, task, payload, say)
-        return task(payload, say)
+    heavy = partial(run_stage, say=say, isolated=apart)
 
     say("reference: contact static solve and modes at "
         f"e = {1e3 * config.geometry.extension_min_m:g} mm")

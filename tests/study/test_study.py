@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from telewing.config import load_config
+from telewing.fem.dofs import build_dof_map
 from telewing.io.study_files import FLUTTER_COLUMNS, NO_FLUTTER, read_flutter_csv
 from telewing.modal.classes import MODE_CLASSES
 from telewing.study import run_study, write_outputs
@@ -401,3 +402,52 @@ def test_stages_in_child_processes_give_the_same_results(study, tmp_path):
         np.testing.assert_allclose(c.correlation.equivalent_hz, d.correlation.equivalent_hz,
                                    rtol=1e-7)
     assert all(result.reused[f"point {k}"] for k in result.point_keys)
+
+
+def test_the_contact_reference_is_flown_at_every_state(study):
+    """The study flies the contact reference's own modes at the reference flight condition at
+    every extension (docs/study.md, "The contact reference's flutter point at every state"):
+    at the identified extension the same point as the DOF-mode basis of the reference stage's
+    modes with the spline set up inside the flutter point (an independent path); at the
+    checked ones the modes are the check's own; summary.json, report.md and the figure carry
+    the rods' difference."""
+    from telewing.flutter.wing import exposed_planform, wing_modal_basis
+    from telewing.io.study_files import summary_record
+    from telewing.report.study_report import report_markdown
+    from telewing.study.flutter_stage import flutter_point
+
+    result, config = study["result"], study["config"]
+    refs = result.reference_points
+    assert len(refs) == len(result.states)
+    f, st = config.flutter, config.study
+    e0 = result.reference.extension_m
+    model = result.wing.at_extension(e0)
+    basis = wing_modal_basis(model, build_dof_map(model.mesh), result.reference.modes,
+                             f.n_modes, f.structural_damping_g, f.spline_max_points)
+    direct = flutter_point(basis, exposed_planform(config.geometry, e0),
+                           st.reference_altitude_m, st.reference_aoa_rad, f, e0)
+    assert direct.points.has_flutter
+    assert refs[0].extension_m == pytest.approx(e0)
+    assert refs[0].points.flutter_speed_mps == pytest.approx(
+        direct.points.flutter_speed_mps, rel=1e-9)
+    for c, r in zip(result.state_checks[1:], refs[1:], strict=True):
+        assert r.extension_m == c.extension_m
+        np.testing.assert_array_equal(
+            c.reference_modes.frequencies_hz[c.correlation.reference_mode_index],
+            c.correlation.reference_hz)
+        assert c.reference_modes.translations_m.shape == (
+            c.reference_modes.n_modes, result.wing.mesh.n_nodes, 3)
+    summary = summary_record(result)
+    rows = {(r["extension_mm"], r["altitude_km"], r["aoa_deg"]): r for r in summary["flutter"]}
+    for s, r in zip(summary["states"], refs, strict=True):
+        rec = s["reference_flutter"]
+        assert rec["flutter_speed_mps"] == pytest.approx(r.points.flutter_speed_mps, rel=1e-9)
+        rod = rows[(s["extension_mm"], 1e-3 * st.reference_altitude_m,
+                    math.degrees(st.reference_aoa_rad))]
+        assert rec["rod_model_flutter_speed_mps"] == rod["flutter_speed_mps"]
+        assert rec["difference_percent"] == pytest.approx(
+            100 * (rod["flutter_speed_mps"] / rec["flutter_speed_mps"] - 1), rel=1e-8)
+    report = report_markdown(summary, [])
+    assert "## Flutter on the contact reference's own modes" in report
+    assert f"{summary['states'][1]['reference_flutter']['difference_percent']:+.2f} %" in report
+    assert (study["run"] / "flutter_rods_vs_reference.png").stat().st_size > 10_000

@@ -92,6 +92,10 @@ class StateCorrelation:
         Base state of the reference's modes.
     seconds : float
         Wall time [s].
+    reference_modes : ModeTranslations or None
+        The contact reference's modes at this extension (all ``modes_computed`` of them, in
+        the order of their frequencies), kept when asked (``keep_reference_modes``): the
+        study flies them to compare the rods' flutter point with the contact's.
     """
 
     extension_m: float
@@ -101,6 +105,7 @@ class StateCorrelation:
     misses: tuple[str, ...]
     base_state: str
     seconds: float
+    reference_modes: ModeTranslations | None = None
 
 
 def correlate_state(
@@ -119,6 +124,7 @@ def correlate_state(
     bounds: AccuracyBounds = ACCURACY_BOUNDS,
     eq_modes: ModeTranslations | None = None,
     eq_classes: ModeClasses | None = None,
+    keep_reference_modes: bool = False,
 ) -> StateCorrelation:
     """Solve the contact reference at ``extension_m`` and correlate the rod model there.
 
@@ -152,6 +158,9 @@ def correlate_state(
         eigensolution).
     eq_classes : ModeClasses, optional
         Classes of ``eq_modes`` (required with it).
+    keep_reference_modes : bool
+        Return the contact reference's modes too (``StateCorrelation.reference_modes``; at
+        the paper size 12 modes of 202,171 nodes are 58 MB).
 
     Returns
     -------
@@ -185,8 +194,13 @@ def correlate_state(
     corr = correlate(ref, static.u, ref_modes, eq, n_modes, pressure_pa=pressure_pa,
                      eq_modes=eq_modes, ref_classes=ref_classes, eq_classes=eq_classes,
                      measure=measure)
+    kept = None
+    if keep_reference_modes:
+        idx = ref.dofmap.index[:, :3]
+        kept = ModeTranslations(ref_modes.frequencies_hz.copy(),
+                                np.moveaxis(ref_modes.phi[idx], -1, 0))
     return StateCorrelation(
         extension_m=float(extension_m), correlation=corr,
         closed_fraction=tuple(float(s.closed.mean()) for s in static.interfaces),
         n_rods=eq.n_rods, misses=bounds.misses(corr), base_state=base_state,
-        seconds=time.perf_counter() - t0)
+        seconds=time.perf_counter() - t0, reference_modes=kept)

@@ -279,6 +279,43 @@ def state_check_records(result) -> list:
     return out
 
 
+def reference_flutter_records(result) -> list:
+    """Per state: the flutter point of the contact reference's own modes at the reference
+    flight condition beside the rod model's there (docs/study.md, "The contact reference's
+    flutter point at every state"), or None when the study has none (``[study]
+    correlate_states`` off, or a check stored without the reference's modes).
+
+    Each record: ``altitude_km``, ``aoa_deg``, ``flutter_speed_mps``, ``flutter_mach``,
+    ``flutter_frequency_hz``, ``coupled_modes`` (None / [] without flutter below
+    ``max_speed_mps``), ``rod_model_flutter_speed_mps`` and ``difference_percent`` (rods
+    against the reference, 100 (V_rods / V_ref - 1); None unless both flutter)."""
+    refs = list(result.reference_points) or [None] * len(result.states)
+    out = []
+    for s, r in zip(result.states, refs, strict=True):
+        if r is None:
+            out.append(None)
+            continue
+        rods = [q for q in result.points if abs(q.extension_m - s.extension_m) < 1e-12
+                and abs(q.altitude_m - r.altitude_m) < 1e-9 and abs(q.aoa_rad - r.aoa_rad) < 1e-12]
+        v_ref = r.points.flutter_speed_mps if r.points.has_flutter else None
+        v_rod = (rods[0].points.flutter_speed_mps
+                 if rods and rods[0].points.has_flutter else None)
+        out.append({
+            "altitude_km": _num(1e-3 * r.altitude_m),
+            "aoa_deg": _num(math.degrees(r.aoa_rad)),
+            "flutter_speed_mps": _num(v_ref),
+            "flutter_mach": _num(r.points.flutter_mach) if v_ref is not None else None,
+            "flutter_frequency_hz": (_num(r.points.flutter_frequency_hz)
+                                     if v_ref is not None else None),
+            "coupled_modes": list(r.coupled_modes),
+            "max_speed_mps": _num(r.points.max_speed_mps),
+            "rod_model_flutter_speed_mps": _num(v_rod),
+            "difference_percent": (None if v_ref is None or v_rod is None
+                                   else _num(100.0 * (v_rod / v_ref - 1.0))),
+        })
+    return out
+
+
 def mach_warnings(rows: list[dict]) -> list[str]:
     """Warnings for flutter points whose Mach lies outside piston theory's validity range
     (the rows with ``valid`` false: flutter Mach outside [4, 20], or no flutter below a V_max
@@ -351,6 +388,7 @@ def summary_record(result, nastran95=None) -> dict:
     rows = [flutter_row(p, config, result.reused.get(f"point {k}", False))
             for p, k in zip(result.points, result.point_keys, strict=True)]
     checks = state_check_records(result)
+    ref_flutter = reference_flutter_records(result)
     rod_notes = {round(1e3 * s.extension_m, 6): s.rod_notes() + tuple(
                      f"extension {1e3 * s.extension_m:g} mm: the rod model misses the accuracy "
                      f"bounds against the contact reference there: {'; '.join(c['bounds_missed'])}"
@@ -434,6 +472,7 @@ def summary_record(result, nastran95=None) -> dict:
                     "n_rods": int(s.n_rods),
                     "rods": {k: rod_statistics_record(v) for k, v in s.rod_statistics.items()},
                     "check": checks[k],
+                    "reference_flutter": ref_flutter[k],
                     "warnings": list(rod_notes[round(1e3 * s.extension_m, 6)])}
                    for k, s in enumerate(result.states)],
         "flutter": rows,

@@ -16,7 +16,10 @@ Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot sta
   frequency against extension, one curve per angle of attack / per altitude
   (:func:`flutter_boundary_figure`, from the summary's flutter rows): a dashed line at Mach 4
   (piston theory's lower limit) on the Mach plot, hollow markers for points outside piston
-  theory's range (``valid`` false, docs/study.md), the legend below the axes.
+  theory's range (``valid`` false, docs/study.md), the legend below the axes;
+- ``flutter_rods_vs_reference.png``: flutter speed against extension at the reference
+  condition, rod model and the contact reference's own modes, and their difference in percent
+  (:func:`reference_flutter_figure`; with ``[study] correlate_states``).
 
 The report (``report.md``) shows the identified parameters, the correlation figures (which modes
 were compared, the paired modes' numbers and classes), every mode of the reference and of each
@@ -44,7 +47,7 @@ from ..aero.piston import PistonTheory
 from ..equivalence.fitness import DEFAULT_MEASURE
 from ..fem.dofs import build_dof_map
 from ..io.files import write_atomic
-from ..io.study_files import NO_FLUTTER, flutter_row, sweeps_of
+from ..io.study_files import NO_FLUTTER, flutter_row, reference_flutter_records, sweeps_of
 from ..report.flutter_plots import vf_figure, vg_figure
 from ..report.identify_plots import misfit_axis
 from ..report.mode_plots import write_mode_figures
@@ -200,6 +203,44 @@ def flutter_boundary_figure(rows: list[dict], sweep: str,
     return fig
 
 
+def reference_flutter_figure(states: list[dict]) -> Figure:
+    """Flutter speed [m/s] against extension [mm] at the reference condition: the rod model
+    and the contact reference's own modes (left), and the rods' difference from the
+    reference [%] (right).
+
+    Parameters
+    ----------
+    states : list of dict
+        State records of the summary with a ``reference_flutter`` record
+        (:func:`telewing.io.study_files.reference_flutter_records`) and ``extension_mm``.
+    """
+    states = sorted((s for s in states if s.get("reference_flutter")),
+                    key=lambda s: s["extension_mm"])
+    fig, (ax_v, ax_d) = _new(1, 2, (10.0, 4.4))
+    e = np.array([s["extension_mm"] for s in states], float)
+
+    def column(name):
+        return np.array([np.nan if s["reference_flutter"][name] is None
+                         else s["reference_flutter"][name] for s in states], float)
+
+    ax_v.plot(e, column("rod_model_flutter_speed_mps"), "o-", color="C0", label="rod model")
+    ax_v.plot(e, column("flutter_speed_mps"), "s--", color="C3",
+              label="contact reference's own modes")
+    ax_d.axhline(0.0, color="k", lw=0.8)
+    ax_d.plot(e, column("difference_percent"), "o-", color="C0")
+    for ax, ylabel in ((ax_v, "flutter speed [m/s]"),
+                       (ax_d, "rods against the contact reference [%]")):
+        ax.set_xlabel("extension [mm]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    ax_v.legend(fontsize=8)
+    r0 = states[0]["reference_flutter"] if states else {"altitude_km": float("nan"),
+                                                         "aoa_deg": float("nan")}
+    fig.suptitle(f"flutter speed of the rod model and of the contact reference, "
+                 f"{r0['altitude_km']:g} km, {r0['aoa_deg']:g} deg")
+    return fig
+
+
 def write_flutter_boundary_figures(rows: list[dict], out_dir) -> list[Path]:
     """Write ``flutter_vs_extension_aoa.png`` and ``flutter_vs_extension_altitude.png``
     (:func:`flutter_boundary_figure`) for the sweeps that have rows; returns the paths."""
@@ -240,6 +281,12 @@ def write_figures(result, out_dir) -> list[Path]:
                                     _png(vf_figure(p.result, p.points, f"V-f: {title}"))))
     rows = [flutter_row(p, result.config) for p in result.points]
     written += write_flutter_boundary_figures(rows, out)
+    refs = reference_flutter_records(result)
+    if any(r is not None for r in refs):
+        states = [{"extension_mm": 1e3 * s.extension_m, "reference_flutter": r}
+                  for s, r in zip(result.states, refs, strict=True)]
+        written.append(write_atomic(out / "flutter_rods_vs_reference.png",
+                                    _png(reference_flutter_figure(states))))
     return written
 
 
@@ -259,6 +306,8 @@ FIGURE_CAPTIONS = (
                                        "of attack sweep"),
     (r"flutter_vs_extension_altitude\.png", "flutter Mach and frequency against extension, "
                                             "altitude sweep"),
+    (r"flutter_rods_vs_reference\.png", "flutter speed against extension: rod model and the "
+                                        "contact reference's own modes"),
 )
 
 
@@ -341,6 +390,34 @@ def _checks_table(summary: dict) -> list[str]:
         lines.append(f"| {s['extension_mm']:g}{here} | {c['n_rods']} | "
                      f"{c['static_error_percent']:.2f} | {errors} | "
                      f"{min(c['paired_mac']):.4f} | {verdict} |")
+    return lines
+
+
+def _reference_flutter_table(summary: dict) -> list[str]:
+    """The rod model's flutter point at the reference flight condition beside that of the
+    contact reference's own modes, per state; [] when the study has none."""
+    states = [s for s in summary["states"] if s.get("reference_flutter")]
+    if not states:
+        return []
+    r0 = states[0]["reference_flutter"]
+
+    def speed(v, r):
+        return f"{v:.1f}" if v is not None else f"none below {r['max_speed_mps']:.0f}"
+
+    lines = ["", "## Flutter on the contact reference's own modes", "",
+             f"At {r0['altitude_km']:g} km, {r0['aoa_deg']:g} deg: the rod model's flutter "
+             "point against the same flutter analysis of the contact reference's modes at that "
+             "extension (docs/study.md, \"The contact reference's flutter point at every "
+             "state\"): what the equivalence costs in the flutter speed.", "",
+             "| extension [mm] | V_f rods [m/s] | V_f contact reference [m/s] | rods / reference "
+             "| coupled modes (reference) |", "|---|---|---|---|---|"]
+    for s in states:
+        r = s["reference_flutter"]
+        diff = ("" if r["difference_percent"] is None
+                else f"{r['difference_percent']:+.2f} %")
+        lines.append(f"| {s['extension_mm']:g} | {speed(r['rod_model_flutter_speed_mps'], r)} | "
+                     f"{speed(r['flutter_speed_mps'], r)} | {diff} | "
+                     f"{' '.join(map(str, r['coupled_modes']))} |")
     return lines
 
 
@@ -494,6 +571,7 @@ def report_markdown(summary: dict, figures: list[str]) -> str:
                      f"{corr['paired_mac'][i]:.4f} |")
     lines += _modes_table(summary)
     lines += _checks_table(summary)
+    lines += _reference_flutter_table(summary)
     lines += _rods_table(summary)
     theory = PistonTheory()
     lines += ["", "## Flutter", "",

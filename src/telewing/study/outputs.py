@@ -168,7 +168,7 @@ RESULT_FILES = ("report.md", "flutter.csv", "summary.json")
 #: folder of an earlier version, one with a ``cache/`` but no manifest.
 OUTPUT_PATTERNS = (*RESULT_FILES, "static_maps.png", "pso_convergence.png", "mac.png",
                    "vg_e*.png", "vf_e*.png", "flutter_vs_extension_*.png", "modes_e*.png",
-                   "modes_reference_e*.png",
+                   "modes_reference_e*.png", "flutter_rods_vs_reference.png",
                    "vtu/reference_e*.vtu", "vtu/equivalent_e*.vtu", "nastran/equivalent_e*.bdf",
                    "nastran95/reference_e*.dat", "nastran95/reference_e*.op4",
                    "nastran95/reference_e*.out")

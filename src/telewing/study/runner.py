@@ -49,11 +49,14 @@ from pathlib import Path
 
 from .. import __version__
 from ..config import Config
+from ..equivalence.correlation import ModeTranslations
 from ..equivalence.pso import SwarmState
+from ..fem.dofs import build_dof_map
 from ..geometry.model import WingMesh
 from .cache import StageStore, dumps, loads, settings_key
 from .flutter_stage import FlutterPointResult, flutter_point, state_aerodynamics
 from .isolated import isolation_wanted, run_stage
+from .reference_flutter import ReferenceFlutterSettings, reference_flutter_point
 from .settings import (
     AeroSettings,
     BasisSettings,
@@ -71,6 +74,7 @@ from .stages import (
     mesh_stage,
     reference_stage,
     state_stage,
+    translations,
     with_flutter_basis,
 )
 
@@ -105,6 +109,10 @@ class StudyResult:
         Per extension: the state's rod model against its own contact reference
         (:mod:`telewing.equivalence.states`); None at the identified extension and when
         ``[study] correlate_states`` is off.
+    reference_points : tuple of FlutterPointResult or None
+        Per extension: the flutter point of the contact reference's own modes at the
+        reference flight condition (:mod:`telewing.study.reference_flutter`); empty when
+        ``[study] correlate_states`` is off.
     """
 
     config: Config
@@ -119,6 +127,7 @@ class StudyResult:
     wall_s: dict = field(default_factory=dict)
     version: str = __version__
     state_checks: tuple = ()
+    reference_points: tuple = ()
 
     def state(self, extension_m: float) -> StateResult:
         for s in self.states:
@@ -287,7 +296,7 @@ def check_state(wing: WingMesh, extension_m: float, parameters, settings: CheckS
         n_modes=settings.n_correlation_modes, modes_computed=st.n_modes,
         base_state=settings.base_state, pressure_pa=settings.pressure_pa,
         area_m2=st.area_m2, wing_side_move=st.wing_side_move, measure=settings.fitness,
-        **stored)
+        keep_reference_modes=settings.keep_reference_modes, **stored)
 
 
 def aero_key(config: Config, state_key_: str) -> str:
@@ -425,11 +434,14 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     states = [done[("state", (i,))] for i in range(len(config.study.extensions_m))]
     checks = _state_checks(config, store, keys["identification"], wing, ident, states, reused,
                            wall, say, heavy)
+    reference_points = _reference_points(config, store, keys, wing, reference, checks, reused,
+                                         wall, say)
     points = [ref for ref in wanted if ref[0] == "point"]
     return StudyResult(
         config=config, run_dir=run_dir, wing=wing, reference=reference, identification=ident,
         states=tuple(states), points=tuple(done[ref] for ref in points), reused=reused,
-        point_keys=tuple(tasks[ref].key for ref in points), wall_s=wall, state_checks=checks)
+        point_keys=tuple(tasks[ref].key for ref in points), wall_s=wall, state_checks=checks,
+        reference_points=reference_points)
 
 
 # ------------------------------------------------------------------------------ the sweep
@@ -617,4 +629,43 @@ def _state_checks(config, store, identification_key, wing, ident, states, reused
             f"{verdict} ({value.seconds:.1f} s)")
         out.append(value)
     wall["state_checks"] = time.perf_counter() - t0
+    return tuple(out)
+
+
+def _reference_points(config, store, keys, wing, reference, checks, reused, wall,
+                      say) -> tuple:
+    """The flutter point of the contact reference's own modes at the reference flight condition
+    at every extension (docs/study.md): the reference stage's modes at the identified
+    extension, the state check's elsewhere. Empty when the checks are off; None for a check
+    stored without the reference's modes. Each point is cached; it runs in this process
+    (one spline solve and one speed sweep)."""
+    if not config.study.correlate_states:
+        return ()
+    settings = ReferenceFlutterSettings.of(config)
+    t0 = time.perf_counter()
+    out = []
+    for e, check in zip(config.study.extensions_m, checks, strict=True):
+        model = wing.at_extension(e)
+        if check is None:  # the identified extension: the reference stage's modes
+            source = keys["reference"]
+            phi = reference.modes
+            modes = ModeTranslations(phi.frequencies_hz,
+                                     translations(build_dof_map(model.mesh), phi.phi))
+        elif check.reference_modes is None:
+            out.append(None)
+            continue
+        else:
+            source, modes = check_key(config, keys["identification"], e), check.reference_modes
+        name = f"reference flutter {1e3 * e:g}"
+        t = time.perf_counter()
+        value, hit = store.get_or_compute(
+            "reference_point", settings_key("reference_point", source, float(e), settings),
+            lambda model=model, modes=modes: reference_flutter_point(model, modes, settings))
+        reused[name] = hit
+        v = value.points.flutter_speed_mps
+        say(f"{name} mm: {'reused' if hit else 'done'}, on the contact reference's modes: "
+            + (f"no flutter below {value.points.max_speed_mps:.0f} m/s" if v is None
+               else f"{v:.1f} m/s") + f" ({time.perf_counter() - t:.1f} s)")
+        out.append(value)
+    wall["reference_points"] = time.perf_counter() - t0
     return tuple(out)

@@ -131,13 +131,16 @@ def swarm_settings(config: Config) -> IdentificationSettings:
 @dataclass(frozen=True)
 class CheckSettings:
     """A morph state's rod model against its own contact reference
-    (:func:`telewing.equivalence.states.correlate_state`)."""
+    (:func:`telewing.equivalence.states.correlate_state`); ``keep_reference_modes``: the
+    check returns the reference's modes, which the study flies (its reference flutter
+    points, docs/study.md)."""
 
     state: StateSettings
     base_state: str
     pressure_pa: float
     n_correlation_modes: int
     fitness: str
+    keep_reference_modes: bool = True
 
     @classmethod
     def of(cls, config: Config) -> CheckSettings:

@@ -648,19 +648,23 @@ def _reference_points(config, store, keys, wing, reference, checks, reused, wall
         model = wing.at_extension(e)
         if check is None:  # the identified extension: the reference stage's modes
             source = keys["reference"]
-            phi = reference.modes
-            modes = ModeTranslations(phi.frequencies_hz,
-                                     translations(build_dof_map(model.mesh), phi.phi))
+
+            def modes(model=model, phi=reference.modes):
+                return ModeTranslations(phi.frequencies_hz,
+                                        translations(build_dof_map(model.mesh), phi.phi))
         elif check.reference_modes is None:
             out.append(None)
             continue
         else:
-            source, modes = check_key(config, keys["identification"], e), check.reference_modes
+            source = check_key(config, keys["identification"], e)
+
+            def modes(check=check):
+                return check.reference_modes
         name = f"reference flutter {1e3 * e:g}"
         t = time.perf_counter()
         value, hit = store.get_or_compute(
             "reference_point", settings_key("reference_point", source, float(e), settings),
-            lambda model=model, modes=modes: reference_flutter_point(model, modes, settings))
+            lambda model=model, modes=modes: reference_flutter_point(model, modes(), settings))
         reused[name] = hit
         v = value.points.flutter_speed_mps
         say(f"{name} mm: {'reused' if hit else 'done'}, on the contact reference's modes: "

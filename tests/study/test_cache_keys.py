@@ -26,7 +26,7 @@ from telewing.study.runner import (
     stage_keys,
     state_key,
 )
-from telewing.study.stages import state_basis, translations
+from telewing.study.stages import state_basis
 
 SMALL = {
     "mesh": {"shell_element_size_mm": 80, "span_element_size_mm": 80,
@@ -248,7 +248,7 @@ def test_state_basis_from_stored_modes_equals_the_basis_of_the_dof_modes(base):
     modes = equivalent_modes(eq, config.modes.n_modes)
     for cap in (200, config.flutter.spline_max_points):
         flutter = dataclasses.replace(config.flutter, spline_max_points=cap)
-        new = state_basis(model, translations(eq.dofmap, modes.phi), modes.frequencies_hz,
+        new = state_basis(model, eq.dofmap.translations(modes.phi), modes.frequencies_hz,
                           flutter)
         old = wing_modal_basis(model, eq.dofmap, modes, None, 0.02, cap)
         for field in ("points_m", "w_modes_m", "frequencies_hz", "damping_g"):

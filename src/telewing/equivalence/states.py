@@ -196,9 +196,8 @@ def correlate_state(
                      measure=measure)
     kept = None
     if keep_reference_modes:
-        idx = ref.dofmap.index[:, :3]
         kept = ModeTranslations(ref_modes.frequencies_hz.copy(),
-                                np.moveaxis(ref_modes.phi[idx], -1, 0))
+                                ref.dofmap.translations(ref_modes.phi))
     return StateCorrelation(
         extension_m=float(extension_m), correlation=corr,
         closed_fraction=tuple(float(s.closed.mean()) for s in static.interfaces),

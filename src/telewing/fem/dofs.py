@@ -84,6 +84,13 @@ class DofMap:
         out[mask] = u[self.index[mask]]
         return out
 
+    def translations(self, u: np.ndarray) -> np.ndarray:
+        """Nodal translations of DOF vectors [m]: (n_dofs,) -> (n_nodes, 3), or (n_dofs, k) ->
+        (k, n_nodes, 3) (one row block per vector: mode shapes as stored by the study), zero
+        where a node has no translation."""
+        field = self.nodal_field(np.asarray(u))[:, :3]
+        return field if field.ndim == 2 else np.moveaxis(field, -1, 0)
+
 
 def build_dof_map(mesh: Mesh) -> DofMap:
     """Build the DOF map of a mesh (see :class:`DofMap`)."""

@@ -335,15 +335,8 @@ def mesh_at(structure, position_m: float, rod_blocks=()) -> Mesh:
     return Mesh(structure.nodes_at(position_m), (*mesh.blocks, *rod_blocks), mesh.node_sets)
 
 
-def _translations(dofmap, u: np.ndarray) -> np.ndarray:
-    """(n_dofs,) -> (n_nodes, 3), or (n_dofs, k) -> (k, n_nodes, 3) [m]; 0 where a node has
-    no DOF."""
-    field = dofmap.nodal_field(np.asarray(u))[:, :3]
-    return field if field.ndim == 2 else np.moveaxis(field, -1, 0)
-
-
 def _mode_fields(dofmap, modes) -> dict:
-    shapes = _translations(dofmap, modes.phi)
+    shapes = dofmap.translations(modes.phi)
     return {f"mode_{k + 1}_{f:.3f}Hz": shapes[k] for k, f in enumerate(modes.frequencies_hz)}
 
 
@@ -372,8 +365,8 @@ def write_structure_vtus(folder, result, structure, couplings) -> list[Path]:
     out.mkdir(exist_ok=True)
     s, dofmap = structure.settings, structure.dofmap
     ref = result.reference
-    fields = {"u_reference_m": _translations(dofmap, ref.static.u),
-              "u_equivalent_m": _translations(dofmap, result.states[0].u)}
+    fields = {"u_reference_m": dofmap.translations(ref.static.u),
+              "u_equivalent_m": dofmap.translations(result.states[0].u)}
     for pair, coupling, iface in zip(s.contact, couplings, ref.static.interfaces, strict=True):
         closed = np.zeros(structure.bulk.mesh.n_nodes)
         pressure = np.zeros(structure.bulk.mesh.n_nodes)
@@ -389,7 +382,7 @@ def write_structure_vtus(folder, result, structure, couplings) -> list[Path]:
         e = state.parameters.youngs_modulus_pa
         rods = [rod_block(r, e, area_m2=area, name=f"rods {pair.name}")
                 for pair, r in zip(s.contact, state.rod_sets, strict=True) if r.n_rods]
-        data = {"u_static_m": _translations(dofmap, state.u), **_mode_fields(dofmap, state.modes)}
+        data = {"u_static_m": dofmap.translations(state.u), **_mode_fields(dofmap, state.modes)}
         written.append(write_vtu(out / f"equivalent_{position_tag(state.position_m)}.vtu",
                                  mesh_at(structure, state.position_m, rods), data))
     return written

@@ -44,7 +44,6 @@ from ..io.study_files import summary_record, write_flutter_csv, write_summary_js
 from ..io.vtu import write_vtu
 from .cache import settings_key
 from .nastran95 import FOLDER, run_reference_deck
-from .stages import translations
 
 
 def write_vtus(result, out_dir) -> list[Path]:
@@ -61,9 +60,9 @@ def write_vtus(result, out_dir) -> list[Path]:
     corr = result.identification.correlation
     model = result.wing.at_extension(ref.extension_m)
     dofmap = build_dof_map(model.mesh)
-    fields = {"u_reference_m": translations(dofmap, corr.u_reference),
-              "u_equivalent_m": translations(dofmap, corr.u_equivalent)}
-    shapes = translations(dofmap, ref.modes.phi)
+    fields = {"u_reference_m": dofmap.translations(corr.u_reference),
+              "u_equivalent_m": dofmap.translations(corr.u_equivalent)}
+    shapes = dofmap.translations(ref.modes.phi)
     for k, f in enumerate(ref.modes.frequencies_hz):
         fields[f"mode_{k + 1}_{f:.3f}Hz"] = shapes[k]
     written = [write_vtu(folder / f"reference_e{1e3 * ref.extension_m:g}.vtu", model.mesh,

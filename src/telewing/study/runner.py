@@ -74,7 +74,6 @@ from .stages import (
     mesh_stage,
     reference_stage,
     state_stage,
-    translations,
     with_flutter_basis,
 )
 
@@ -651,7 +650,7 @@ def _reference_points(config, store, keys, wing, reference, checks, reused, wall
 
             def modes(model=model, phi=reference.modes):
                 return ModeTranslations(phi.frequencies_hz,
-                                        translations(build_dof_map(model.mesh), phi.phi))
+                                        build_dof_map(model.mesh).translations(phi.phi))
         elif check.reference_modes is None:
             out.append(None)
             continue

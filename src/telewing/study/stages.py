@@ -44,7 +44,6 @@ from ..equivalence.wing import (
     equivalent_modes,
     identify_wing,
 )
-from ..fem.dofs import DofMap
 from ..fem.modal import ModalSolution
 from ..flutter import ModalBasis
 from ..flutter.wing import spline_nodes
@@ -64,15 +63,6 @@ from .settings import (
 def mesh_stage(settings: WingSettings) -> WingMesh:
     """Mesh the telescopic wing once (gmsh); every morph state is a translation of it."""
     return build_wing_mesh(settings)
-
-
-def translations(dofmap: DofMap, field: np.ndarray) -> np.ndarray:
-    """Nodal translations of DOF vectors: (n_dofs,) -> (n_nodes, 3) or (n_dofs, k) ->
-    (k, n_nodes, 3) [m] (every node has translations)."""
-    idx = dofmap.index[:, :3]
-    if field.ndim == 1:
-        return field[idx]
-    return np.moveaxis(field[idx], -1, 0)
 
 
 @dataclass(frozen=True)
@@ -222,7 +212,7 @@ def _state_from_modes(model: WingModel, eq, modes: ModalSolution, settings: Stat
     if classes is None:
         classes = equivalent_classes(model, eq, modes)
     seconds += time.perf_counter() - t0
-    shapes = translations(eq.dofmap, modes.phi)
+    shapes = eq.dofmap.translations(modes.phi)
     return StateResult(extension_m=e, parameters=eq.parameters,
                        frequencies_hz=modes.frequencies_hz.copy(),
                        mode_shapes_m=shapes, classes=classes,

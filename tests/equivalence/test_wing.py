@@ -344,3 +344,27 @@ def test_correlation_pairs_the_out_of_plane_wing_modes(reference):
                   eq_classes=eq_classes)
     with pytest.raises(ValueError, match="eq_classes given without the eq_modes"):
         correlate(ref, u, ref_modes, eq, n, ref_classes=ref_classes, eq_classes=eq_classes)
+
+
+def test_given_interfaces_build_the_fast_path_and_the_model_alike(reference):
+    """A caller's own candidate nodes (benchmarks/probe_closed_rods.py): the fast path and the
+    assembled model both use them, and no rod starts elsewhere."""
+    from telewing.equivalence.wing import wing_rod_interfaces
+
+    ref, u_ref = reference
+    y = ref.model.mesh.nodes_m[:, 1]
+    inner = tuple(replace(i, wing_nodes=i.wing_nodes[y[i.wing_nodes] < -1.0],
+                          middle_nodes=i.middle_nodes[y[i.middle_nodes] < -1.0])
+                  for i in wing_rod_interfaces(ref.model))
+    p = RodParameters.from_array(PARAMS[1])
+    eq = build_equivalent_model(ref.model, p, interfaces=inner)
+    full = build_equivalent_model(ref.model, p)
+    assert 0 < eq.n_rods < full.n_rods
+    for itf, rods in zip(inner, eq.rod_sets, strict=True):
+        assert np.isin(rods.node_pairs[:, 0], itf.wing_nodes).all()
+        assert np.isin(rods.node_pairs[:, 1], itf.middle_nodes).all()
+    fast = prepare_wing_fitness(ref, u_ref, IdentificationSettings(), interfaces=inner).fast
+    u = equivalent_static(eq)
+    u_fast = fast.displacements(PARAMS[1:2])[0]
+    assert np.linalg.norm(u_fast - u) <= 1e-6 * np.linalg.norm(u)
+    assert np.linalg.norm(equivalent_static(full) - u) > 1e-3 * np.linalg.norm(u)

@@ -201,6 +201,7 @@ def build_equivalent_model(
     area_m2: float = DEFAULT_AREA_M2,
     wing_side_move: str = "offset_rods",
     matrices: bool = True,
+    interfaces: tuple[RodInterface, ...] | None = None,
 ) -> EquivalentModel:
     """Assemble the rod-equivalent model of the wing at the model's extension (docs/method.md §4).
 
@@ -219,12 +220,15 @@ def build_equivalent_model(
     matrices : bool
         Assemble K and M (default); False leaves them None (a Nastran deck needs only the
         definition; at the paper size the assembly is the memory peak, about 9 GB).
+    interfaces : tuple of RodInterface, optional
+        The rod interfaces; default :func:`wing_rod_interfaces` (the whole overlap).
 
     Returns
     -------
     EquivalentModel
     """
-    interfaces = wing_rod_interfaces(model, wing_side_move)
+    if interfaces is None:
+        interfaces = wing_rod_interfaces(model, wing_side_move)
     h, alpha = params.gap_m, params.length_coefficient
     dofmap = build_dof_map(model.mesh)
     if wing_side_move == "offset_rods":
@@ -284,7 +288,8 @@ WingFitness = RodFitness
 
 
 def prepare_wing_fitness(ref: ContactLayout, u_exact: np.ndarray,
-                         settings: IdentificationSettings | None = None) -> RodFitness:
+                         settings: IdentificationSettings | None = None, *,
+                         interfaces: tuple[RodInterface, ...] | None = None) -> RodFitness:
     """One-time set-up of the fast fitness on the reference's mesh, supports and load.
 
     Parameters
@@ -293,13 +298,17 @@ def prepare_wing_fitness(ref: ContactLayout, u_exact: np.ndarray,
     u_exact : ndarray, shape (n_dofs,)
         Reference static solution (``reference_static(ref).u``) [m, rad].
     settings : IdentificationSettings, optional
+    interfaces : tuple of RodInterface, optional
+        The rod interfaces; default :func:`wing_rod_interfaces` (the whole overlap). A probe of
+        another candidate set passes its own (benchmarks/probe_closed_rods.py).
 
     Returns
     -------
     WingFitness
     """
     settings = IdentificationSettings() if settings is None else settings
-    interfaces = wing_rod_interfaces(ref.model, settings.wing_side_move)
+    if interfaces is None:
+        interfaces = wing_rod_interfaces(ref.model, settings.wing_side_move)
     return prepare_rod_fitness(ref.model.mesh, ref.dofmap, interfaces,
                                ref.lower_skin_pressure(settings.pressure_pa),
                                ref.model.mesh.node_sets["focus"], ref.supports.prescribed,

@@ -53,6 +53,14 @@ def test_fitness_criterion_is_a_setting_with_the_measured_default():
         == "cosine"
 
 
+def test_swarm_walls_are_a_setting_that_reaches_the_swarm():
+    from telewing.study.settings import swarm_settings
+
+    assert swarm_settings(Config()).pso.walls == "absorbing"
+    c = config_from_dict({"identification": {"walls": "reflecting"}})
+    assert swarm_settings(c).pso.walls == "reflecting"
+
+
 def test_conditions_are_distinct_and_include_both_sweeps():
     c = Config()
     cond = c.study.conditions()
@@ -89,6 +97,8 @@ BAD = {
                    ["gap_min_mm", "reversed"]),
     "population < 1": ({"identification": {"n_particles": 0}}, ["n_particles", "[1, 10000]"]),
     "iterations < 1": ({"identification": {"n_iterations": 0}}, ["n_iterations"]),
+    "unknown walls": ({"identification": {"walls": "periodic"}},
+                      ["walls", "absorbing", "reflecting"]),
     "altitude outside atmosphere": ({"study": {"altitude_sweep_km": [18, 90]}},
                                     ["altitude_sweep_km", "90", "[0, 86] km"]),
     "reference altitude outside": ({"study": {"reference_altitude_km": -1}},

@@ -41,6 +41,7 @@ from typing import Any
 from .contact.reference import BASE_STATES
 from .contact.wing import CHORDWISE_LIMITERS, SLAVE_SIDES, SPANWISE_LOCKS, SupportSettings
 from .equivalence.fitness import DEFAULT_MEASURE, MEASURES
+from .equivalence.pso import WALLS
 from .equivalence.wing import WING_SIDE_MOVES
 from .fem.materials import IsotropicMaterial
 from .flutter.methods import FLUTTER_METHODS
@@ -218,9 +219,9 @@ IDENTIFICATION_METHODS = ("swarm", "given")
 class IdentificationConfig:
     """Particle swarm identification of the rod parameters (docs/method.md §5).
 
-    E is searched on a log10 scale, h and alpha linearly; a coordinate that leaves the box is put
-    back on its boundary and that velocity component is set to zero (absorbing walls; see
-    :mod:`telewing.equivalence.pso`).
+    E is searched on a log10 scale, h and alpha linearly; by default a coordinate that leaves the
+    box is put back on its boundary and that velocity component is set to zero (absorbing walls;
+    ``walls = "reflecting"`` mirrors it back instead; see :mod:`telewing.equivalence.pso`).
     """
 
     n_particles: int = study_setting(50, "-", "Swarm size (population).", 1, 10000)
@@ -231,6 +232,11 @@ class IdentificationConfig:
     social: float = study_setting(1.49618, "-", "Social coefficient c2.", 0.0, 10.0)
     seed: int = study_setting(0, "-", "Seed of the random generator (repeatable runs).",
                               0, 2**63 - 1)
+    walls: str = study_setting(
+        "absorbing", "-", "How the search box's bounds are enforced: 'absorbing' (a coordinate "
+        "that leaves the box is put on the bound, its velocity set to zero) or 'reflecting' "
+        "(mirrored back into the box, its velocity reversed); docs/equivalence.md.",
+        choices=tuple(WALLS))
     youngs_modulus_min_pa: float = study_setting(
         1.0e7, "Pa", "Lower bound of the rod modulus E.", 0.0, None, low_open=True)
     youngs_modulus_max_pa: float = study_setting(

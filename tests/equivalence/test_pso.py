@@ -89,3 +89,40 @@ def test_non_finite_values_count_as_worst_and_bad_settings_are_rejected():
         PSOSettings(inertia=1.2)
     with pytest.raises(ValueError, match="shape"):
         maximize(lambda x: np.zeros(3), [0, 0], [1, 1], PSOSettings(n_particles=5))
+
+
+def test_reflecting_walls_mirror_back_into_the_box_and_reverse_the_velocity():
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    target = np.array([1.0, 1.0])  # the optimum is the box's corner
+
+    def objective(x):
+        return -np.sum((x - target) ** 2, axis=1)
+
+    states = []
+    s = PSOSettings(n_particles=20, n_iterations=40, seed=5, walls="reflecting")
+    run = maximize(objective, lo, hi, s, on_state=states.append)
+    assert np.all(run.positions >= lo) and np.all(run.positions <= hi)
+    # the corner is approached from inside, not sat on: no particle is ever exactly on it
+    on_corner = np.all(run.positions == hi, axis=2)
+    assert not on_corner.any()
+    np.testing.assert_allclose(run.best_position, target, atol=5e-2)
+    # one move by hand: where x + v left the box, x is mirrored and v reversed
+    a, b = states[9], states[10]
+    rng = np.random.default_rng()
+    rng.bit_generator.state = a.rng_state
+    r1, r2 = rng.random((20, 2)), rng.random((20, 2))
+    v = s.inertia * a.v + s.cognitive * r1 * (a.best_x - a.x) + s.social * r2 * (
+        a.best_x[a.global_best] - a.x)
+    x = a.x + v
+    out = (x < lo) | (x > hi)
+    assert out.any()
+    np.testing.assert_allclose(b.v[out], -v[out], rtol=1e-12, atol=0)
+    mirrored = np.where(x > hi, 2 * hi - x, np.where(x < lo, 2 * lo - x, x))
+    np.testing.assert_allclose(b.x, np.clip(mirrored, lo, hi), rtol=1e-12, atol=1e-15)
+    resumed = maximize(objective, lo, hi, s, start=states[9])
+    np.testing.assert_array_equal(resumed.positions, run.positions)
+    # absorbing walls on the same problem settle on the corner exactly
+    flat = maximize(objective, lo, hi, PSOSettings(n_particles=20, n_iterations=40, seed=5))
+    assert np.all(flat.positions == hi, axis=2).any()
+    with pytest.raises(ValueError, match="walls"):
+        PSOSettings(walls="periodic")

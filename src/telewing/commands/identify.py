@@ -27,6 +27,7 @@ import numpy as np
 
 from ..contact.reference import BASE_STATES
 from ..equivalence.fitness import DEFAULT_MEASURE, MEASURES
+from ..equivalence.pso import WALLS
 from ._common import config_from_flags, fail, make_out_dir
 from ._shared import (
     labelled,
@@ -43,6 +44,7 @@ PROG = "telewing identify"
 REFERENCE_EXTENSION_MM = 1000.0
 #: The wing's values of the flags that default to a [model] file's settings with MODEL.toml.
 WING_DEFAULTS = {"preset": "coarse", "population": 50, "iterations": 50, "seed": 0,
+                 "walls": "absorbing",
                  "n_modes": 4, "modes_computed": 12, "base_state": "loaded",
                  "measure": DEFAULT_MEASURE, "wing_side_move": "offset_rods", "rod_area": 1.0,
                  "grid": (11, 10, 26), "extension": ()}
@@ -75,6 +77,11 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=None, metavar="N",
                    help="random seed of the swarm (default 0, with MODEL.toml the file's; the "
                         "same seed repeats the run)")
+    p.add_argument("--walls", choices=tuple(WALLS), default=None,
+                   help="how the swarm keeps to the search box (default absorbing: a "
+                        "coordinate that leaves it is put on the bound, its velocity zeroed; "
+                        "reflecting: mirrored back, its velocity reversed; with MODEL.toml "
+                        "[model.identification] walls)")
     p.add_argument("--n-modes", type=int, default=None, metavar="N",
                    help="out-of-plane modes (bending, torsion) correlated (default 4, as "
                         "docs/method.md §6; with MODEL.toml [model] n_correlation_modes)")
@@ -131,6 +138,7 @@ def _config(args):
         "--population": ("identification", "n_particles", args.population),
         "--iterations": ("identification", "n_iterations", args.iterations),
         "--seed": ("identification", "seed", args.seed),
+        "--walls": ("identification", "walls", args.walls),
         "--fitness": ("identification", "fitness", args.measure),
         "--wing-side-move": ("identification", "wing_side_move", args.wing_side_move),
         "--rod-area": ("identification", "rod_area_mm2", args.rod_area),
@@ -233,7 +241,7 @@ def run(args) -> int:
     fitness = prepare_wing_fitness(layout, reference.u_m, swarm)
     _say(f"fast path ready: {fitness.fast.n_interface_dofs} interface DOFs "
          f"({fitness.setup_s:.1f} s set-up); swarm {args.population} x {args.iterations}, "
-         f"seed {args.seed}")
+         f"seed {args.seed}, {args.walls} walls")
     try:
         ident = identification_stage(wing, reference, settings,
                                      swarm_progress(_say, args.iterations), fitness=fitness)

@@ -51,6 +51,7 @@ def _overrides(args) -> list:
         ("--population", "identification", "n_particles", args.population),
         ("--iterations", "identification", "n_iterations", args.iterations),
         ("--seed", "identification", "seed", args.seed),
+        ("--walls", "identification", "walls", args.walls),
         ("--fitness", "identification", "fitness", args.measure),
         ("--rod-area", "identification", "rod_area_mm2", args.rod_area),
         ("--modes-computed", None, "n_modes", args.modes_computed),
@@ -118,7 +119,8 @@ def run_structure(args) -> int:
 
     ids = settings.identification
     pso = ids.pso
-    _say(f"swarm {pso.n_particles} x {pso.n_iterations}, seed {pso.seed}, fitness {ids.measure}")
+    _say(f"swarm {pso.n_particles} x {pso.n_iterations}, seed {pso.seed}, {pso.walls} walls, "
+         f"fitness {ids.measure}")
     ident = identify_structure(state, reference, ids, swarm_progress(_say, pso.n_iterations))
     p, tm = ident.parameters, ident.timings_s
     _say(f"identified E = {1e-6 * p.youngs_modulus_pa:.6g} MPa, h = {1e3 * p.gap_m:.4g} mm, "

@@ -15,8 +15,15 @@ Shi 2000), constant over the run (no adaptation). Population 50, 50 iterations.
 - Iterations: iteration 1 evaluates the initial swarm; each further iteration moves the whole
   swarm once and evaluates it, so ``n_iterations`` iterations cost
   ``n_particles * n_iterations`` evaluations (2500 for 50 x 50).
-- Bounds: a coordinate that leaves the box is clamped onto the violated bound and its velocity
-  component set to zero ("absorbing walls", Robinson & Rahmat-Samii 2004).
+- Bounds, the setting ``walls`` (Robinson & Rahmat-Samii 2004):
+
+  - ``"absorbing"`` (default): a coordinate that leaves the box is clamped onto the violated
+    bound and its velocity component set to zero;
+  - ``"reflecting"``: the coordinate is mirrored back into the box at the violated bound
+    (``x <- 2 lower - x`` or ``2 upper - x``; clamped if it overshoots by more than the box's
+    width) and its velocity component reversed. A swarm whose best lies on a corner of the
+    box keeps searching the inside instead of settling on the corner
+    (docs/equivalence.md, "Repeatability").
 - Personal and global bests are updated after every evaluation (synchronous gbest PSO);
   non-finite objective values count as the worst possible value.
 - The objective is called once per iteration with the whole swarm, ``objective(X (n, d)) ->
@@ -56,6 +63,14 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
+#: How the swarm's bounds are enforced (see the module notes), and what each does (files).
+WALLS = {
+    "absorbing": "a coordinate that leaves the box is clamped onto the bound, its velocity "
+                 "component set to zero",
+    "reflecting": "a coordinate that leaves the box is mirrored back into it at the bound, its "
+                  "velocity component reversed",
+}
+
 
 @dataclass(frozen=True)
 class PSOSettings:
@@ -75,6 +90,8 @@ class PSOSettings:
         c2 (default 1.49618).
     seed : int
         Seed of the ``numpy.random.Generator`` (default 0).
+    walls : {"absorbing", "reflecting"}
+        How the bounds are enforced (see the module notes; default ``"absorbing"``).
     """
 
     n_particles: int = 50
@@ -83,6 +100,7 @@ class PSOSettings:
     cognitive: float = 1.49618
     social: float = 1.49618
     seed: int = 0
+    walls: str = "absorbing"
 
     def __post_init__(self) -> None:
         if self.n_particles < 1 or self.n_iterations < 1:
@@ -91,6 +109,8 @@ class PSOSettings:
             raise ValueError(f"PSO: inertia w must be in [0, 1), got {self.inertia}")
         if self.cognitive < 0.0 or self.social < 0.0:
             raise ValueError("PSO: c1 and c2 must be >= 0")
+        if self.walls not in WALLS:
+            raise ValueError(f"PSO: walls must be one of {tuple(WALLS)}, got {self.walls!r}")
 
 
 @dataclass(frozen=True)
@@ -144,7 +164,8 @@ class SwarmState:
     x : ndarray, shape (n_particles, n_dims)
         Positions evaluated in iteration k.
     v : ndarray, shape (n_particles, n_dims)
-        Velocities that moved the swarm to ``x`` (zero on a clamped coordinate).
+        Velocities that moved the swarm to ``x`` (zero on a clamped coordinate with absorbing
+        walls, reversed on a reflected one).
     best_x : ndarray, shape (n_particles, n_dims)
         Personal best position of every particle.
     best_f : ndarray, shape (n_particles,)
@@ -286,8 +307,12 @@ def maximize(
             v = s.inertia * v + s.cognitive * r1 * (p_x - x) + s.social * r2 * (p_x[g] - x)
             x = x + v
             out = (x < lo) | (x > hi)
+            if s.walls == "reflecting":
+                x = np.where(x < lo, 2.0 * lo - x, np.where(x > hi, 2.0 * hi - x, x))
+                v[out] = -v[out]
+            else:
+                v[out] = 0.0
             x = np.clip(x, lo, hi)
-            v[out] = 0.0
         f = _evaluate(objective, x)
         better = f > p_f
         p_x[better], p_f[better] = x[better], f[better]

@@ -45,6 +45,7 @@ import numpy as np
 
 from ..contact.reference import BASE_STATES
 from ..equivalence.identify import IdentificationResult
+from ..equivalence.pso import WALLS
 from ..equivalence.rods import RodStatistics
 from ..equivalence.sensitivity import GapCoefficientScan, ModulusScan
 from ..equivalence.wing import Correlation
@@ -127,7 +128,7 @@ def identification_record(result: IdentificationResult, area_m2: float, measure:
                              "gap_mm": [1e3 * v for v in b.gap_m],
                              "length_coefficient": list(b.length_coefficient)},
                   "search_space": "log10 E, h, alpha",
-                  "bound_handling": "clamp onto the bound, velocity component set to zero"},
+                  "walls": s.walls, "bound_handling": WALLS[s.walls]},
         "timings_s": {k: float(v) for k, v in result.timings_s.items()},
         "rods": {k: rod_statistics_record(v) for k, v in rod_statistics.items()},
         **extra,

@@ -105,7 +105,8 @@ def _identification(record: dict) -> list[str]:
             f"mm^2; offset rods, docs/equivalence.md).",
             f"- Fitness F = {ident['fitness']:.9f} ({ident['fitness_criterion']}) after "
             f"{ident['n_evaluations']} evaluations: swarm of {sw['n_particles']} x "
-            f"{sw['n_iterations']}, seed {sw['seed']}, w = {sw['inertia_w']:g}, c1 = "
+            f"{sw['n_iterations']}, seed {sw['seed']}, {sw.get('walls', 'absorbing')} walls, w = "
+            f"{sw['inertia_w']:g}, c1 = "
             f"{sw['c1']:g}, c2 = {sw['c2']:g}; box E {e[0]:g}-{e[1]:g} MPa (log10), h "
             f"{h[0]:g}-{h[1]:g} mm, alpha {a[0]:g}-{a[1]:g}.",
             f"- Every criterion at the identified set: {criteria}.",

@@ -479,7 +479,7 @@ def identification_settings(cfg: IdentificationConfig) -> IdentificationSettings
     swarm; offset rods, Woodbury fast path; docs/structure.md)."""
     return IdentificationSettings(
         pso=PSOSettings(cfg.n_particles, cfg.n_iterations, cfg.inertia, cfg.cognitive,
-                        cfg.social, cfg.seed),
+                        cfg.social, cfg.seed, cfg.walls),
         bounds=ParameterBounds((cfg.youngs_modulus_min_pa, cfg.youngs_modulus_max_pa),
                                (cfg.gap_min_m, cfg.gap_max_m),
                                (cfg.length_coefficient_min, cfg.length_coefficient_max)),

@@ -119,7 +119,7 @@ def swarm_settings(config: Config) -> IdentificationSettings:
     c = config.identification
     return IdentificationSettings(
         pso=PSOSettings(c.n_particles, c.n_iterations, c.inertia, c.cognitive, c.social,
-                        c.seed),
+                        c.seed, c.walls),
         bounds=ParameterBounds((c.youngs_modulus_min_pa, c.youngs_modulus_max_pa),
                                (c.gap_min_m, c.gap_max_m),
                                (c.length_coefficient_min, c.length_coefficient_max)),

@@ -8,7 +8,7 @@ then per seed the swarm, the rod model's modes and the correlation
 of every correlated frequency over the seeds, (max - min) / mean. Writes nothing.
 
 Run:  python benchmarks/identify_seeds.py [--preset coarse|medium|paper] [--seeds 0 1 2]
-      [--population 50] [--iterations 50]
+      [--population 50] [--iterations 50] [--walls absorbing|reflecting]
 
 Measured figures are in docs/equivalence.md ("Repeatability: three seeds").
 """
@@ -39,12 +39,14 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--population", type=int, default=50)
     ap.add_argument("--iterations", type=int, default=50)
+    ap.add_argument("--walls", default="absorbing", choices=("absorbing", "reflecting"))
     args = ap.parse_args(argv)
     config = Config()
     config = replace(config, mesh=replace(config.mesh, preset=args.preset),
                      identification=replace(config.identification,
                                             n_particles=args.population,
-                                            n_iterations=args.iterations))
+                                            n_iterations=args.iterations,
+                                            walls=args.walls))
     t0 = time.perf_counter()
     wing = mesh_stage(config.wing_settings())
     ref_settings = ReferenceSettings.of(config)

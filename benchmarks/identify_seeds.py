@@ -24,6 +24,7 @@ import numpy as np
 
 from telewing.config import Config
 from telewing.contact.reference import contact_layout
+from telewing.equivalence.pso import WALLS
 from telewing.equivalence.wing import prepare_wing_fitness
 from telewing.study.settings import IdentificationStageSettings, ReferenceSettings
 from telewing.study.stages import identification_stage, mesh_stage, reference_stage
@@ -39,7 +40,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--population", type=int, default=50)
     ap.add_argument("--iterations", type=int, default=50)
-    ap.add_argument("--walls", default="absorbing", choices=("absorbing", "reflecting"))
+    ap.add_argument("--walls", default="absorbing", choices=tuple(WALLS))
     args = ap.parse_args(argv)
     config = Config()
     config = replace(config, mesh=replace(config.mesh, preset=args.preset),

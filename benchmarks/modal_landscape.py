@@ -20,6 +20,7 @@ resumes it).
 
 Run:  python benchmarks/modal_landscape.py [--preset coarse] [--gaps 0.05 0.1 0.2 0.4 0.7 1]
       [--alphas 1 1.5 2 3 4.5 6 8 10] [--moduli 1e2 1e3 1e4 1e5 1e6] [--out scan.json]
+      [--grid-only] [--points E_MPa,h_mm,alpha ...]
 
 Figures: docs/equivalence.md ("Is the bound reachable").
 """
@@ -84,6 +85,11 @@ def main(argv=None) -> int:
     ap.add_argument("--moduli", type=float, nargs="*", default=[1e2, 1e3, 1e4, 1e5, 1e6],
                     help="E [MPa] of the full grid (besides the best static E)")
     ap.add_argument("--out", help="JSON file of the points (resumes a scan)")
+    ap.add_argument("--grid-only", action="store_true",
+                    help="evaluate the --moduli grid only, without the best static E per "
+                         "(h, alpha) (skips the fast path's set-up: minutes and GiBs on paper)")
+    ap.add_argument("--points", nargs="*", default=[], metavar="E_MPa,h_mm,alpha",
+                    help="further parameter sets, evaluated first")
     args = ap.parse_args(argv)
     config = Config()
     config = replace(config, mesh=replace(config.mesh, preset=args.preset))
@@ -95,14 +101,17 @@ def main(argv=None) -> int:
     f_ref = reference.modes.frequencies_hz[reference.classes.out_of_plane[:4]]
     print(f"preset {args.preset}: contact reference {time.perf_counter() - t0:.1f} s; out-of-"
           f"plane modes {np.array2string(f_ref, precision=3)} Hz", flush=True)
-    layout = contact_layout(wing.at_extension(reference.extension_m), ref_settings.supports)
-    fitness = prepare_wing_fitness(layout, reference.u_m, base.swarm)
-    lo, hi = base.swarm.bounds.youngs_modulus_pa
-    fine = np.logspace(np.log10(lo), np.log10(hi), 101)
     gaps = [1e-3 * h for h in args.gaps]
-    best = _best_static_modulus(fitness, gaps, args.alphas, fine)
-    fitness.fast.close()
-    points = [(e, h, a, "static") for (h, a), e in best.items()]
+    points = [(1e6 * e, 1e-3 * h, a, "given")
+              for e, h, a in (map(float, g.split(",")) for g in args.points)]
+    if not args.grid_only:
+        layout = contact_layout(wing.at_extension(reference.extension_m), ref_settings.supports)
+        fitness = prepare_wing_fitness(layout, reference.u_m, base.swarm)
+        lo, hi = base.swarm.bounds.youngs_modulus_pa
+        fine = np.logspace(np.log10(lo), np.log10(hi), 101)
+        best = _best_static_modulus(fitness, gaps, args.alphas, fine)
+        fitness.fast.close()
+        points += [(e, h, a, "static") for (h, a), e in best.items()]
     points += [(1e6 * e, h, a, "grid") for e in args.moduli for h in gaps for a in args.alphas]
     rows = []
     if args.out and os.path.exists(args.out):

@@ -30,14 +30,9 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from _default_case import default_case
 
-from telewing.config import Config
-from telewing.contact.reference import (
-    build_reference_model,
-    contact_layout,
-    reference_modes,
-    reference_static,
-)
+from telewing.contact.reference import contact_layout, reference_modes
 from telewing.equivalence.rods import RodParameters
 from telewing.equivalence.states import ACCURACY_BOUNDS
 from telewing.equivalence.wing import (
@@ -49,8 +44,8 @@ from telewing.equivalence.wing import (
     wing_rod_interfaces,
 )
 from telewing.modal.classes import wing_mode_classes
-from telewing.study.settings import IdentificationStageSettings, ReferenceSettings
-from telewing.study.stages import equivalent_classes, mesh_stage
+from telewing.study.settings import IdentificationStageSettings
+from telewing.study.stages import equivalent_classes
 
 
 def closed_interfaces(layout, static, move):
@@ -74,18 +69,14 @@ def main(argv=None) -> int:
     ap.add_argument("--given", nargs="*", default=[],
                     help="parameter sets E_MPa,h_mm,alpha to evaluate instead of the swarm")
     args = ap.parse_args(argv)
-    config = Config()
-    config = replace(config, mesh=replace(config.mesh, preset=args.preset))
     t0 = time.perf_counter()
-    wing = mesh_stage(config.wing_settings())
-    rs = ReferenceSettings.of(config)
-    model = wing.at_extension(rs.extension_m)
-    ref = build_reference_model(model, rs.supports)
-    static = reference_static(ref, rs.pressure_pa)
+    case = default_case(args.preset)
+    config, rs, model, ref, static = (case.config, case.reference_settings, case.model,
+                                      case.reference, case.static)
     ref_modes = reference_modes(ref, rs.n_modes, base_state=static)
     ref_classes = wing_mode_classes(model.mesh, ref.dofmap, ref.m, ref_modes.phi)
     layout = contact_layout(model, rs.supports)
-    del ref  # K and M of the contact model (GBs at paper size) are not needed any more
+    del case, ref  # K and M of the contact model (GBs at paper size) are not needed any more
     base = IdentificationStageSettings.of(config)
     st = base.state
     interfaces = closed_interfaces(layout, static, st.wing_side_move)

@@ -1,3 +1,5 @@
+import os
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -34,3 +36,42 @@ def test_indefinite_solve(backend):
 def test_unknown_backend_is_a_clear_error():
     with pytest.raises(ValueError, match="solver backend must be one of"):
         factorize(_laplacian(5, 1.0), backend="mumps")
+
+
+@pytest.mark.parametrize("backend", available_backends())
+def test_solve_after_close_is_a_clear_error(backend):
+    fac = factorize(_laplacian(50, 0.1), positive_definite=True, backend=backend)
+    fac.close()
+    fac.close()  # closing twice is harmless
+    with pytest.raises(RuntimeError, match="closed"):
+        fac.solve(np.ones(50))
+
+
+def _resident_bytes() -> int:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+@pytest.mark.skipif("pardiso" not in available_backends() or not os.path.exists("/proc/self/statm"),
+                    reason="needs PARDISO and Linux /proc")
+def test_pardiso_close_returns_the_memory():
+    """Closing releases all of PARDISO's memory for the matrix (phase -1): 20 factorizations
+    of a 43,200-DOF matrix, each closed, leave the process no larger. With phase 0 (L and U
+    only) each cycle kept 12.5 MB of analysis data, 250 MB over 20 cycles (docs/fem.md)."""
+    n = 120
+    lap = sp.diags([np.full(n, 2.0), -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1])
+    a = sp.kron(sp.kron(sp.eye(n), lap) + sp.kron(lap, sp.eye(n)), sp.eye(3))
+    a = (a + 0.1 * sp.eye(a.shape[0])).tocsr()
+    b = np.ones(a.shape[0])
+
+    def cycle():
+        fac = factorize(a, positive_definite=True, backend="pardiso")
+        fac.solve(b)
+        fac.close()
+
+    for _ in range(2):  # the allocators' pools
+        cycle()
+    before = _resident_bytes()
+    for _ in range(20):
+        cycle()
+    assert _resident_bytes() - before < 50e6

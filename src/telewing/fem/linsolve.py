@@ -51,15 +51,21 @@ class Factorization:
     n: int
     _solve: object = field(repr=False)
     _close: object = field(default=None, repr=False)
+    _closed: bool = field(default=False, repr=False)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
+        if self._closed:
+            raise RuntimeError(f"solve with a closed {self.backend} factorization (its memory "
+                               "was released)")
         b = np.asarray(b, dtype=float)
         if b.shape[0] != self.n:
             raise ValueError(f"right-hand side has {b.shape[0]} rows, matrix has {self.n}")
         return self._solve(b)
 
     def close(self) -> None:
-        """Release the factor's memory (PARDISO keeps it outside Python)."""
+        """Release the factor's memory (PARDISO keeps it outside Python); ``solve`` raises
+        afterwards."""
+        self._closed = True
         if self._close is not None:
             self._close()
             self._close = None
@@ -136,7 +142,11 @@ def _pardiso(a: sp.csr_matrix, positive_definite: bool, refinement_steps: int) -
     solve = mkl.solve_with_factor(solver, upper)
 
     def close() -> None:
-        solver.free_memory(everything=False)
+        # Phase -1, all of the handle's memory: each Factorization owns its handle. Phase 0
+        # releases only L and U and keeps the analysis data, a leak of every factorization
+        # (measured, docs/fem.md "Sparse solvers": a process that solved the coarse rod model
+        # eight times held 1.38 GiB instead of 0.31 GiB).
+        solver.free_memory(everything=True)
 
     return Factorization("pardiso", a.shape[0], solve, close)
 

@@ -4,9 +4,9 @@ A contact solve or the swarm's set-up at the paper size leaves memory behind in 
 that ran it: allocator pools and sparse-solver data that Python never sees and that the
 C libraries do not hand back (measured at the paper size: about 2.5 GiB after the contact
 reference, about 3 GiB more after each per-state contact check; docs/study.md, "Memory at
-the paper size"). Releasing PARDISO's memory explicitly (phase -1) is not an option: it also
-breaks factorizations that are still in use. A child process that ends returns all of it to
-the system, so the study runs these stages (the reference, the identification, each per-state
+the paper size"; since 2026-12-18 every factorization releases all of its PARDISO memory
+when closed, docs/fem.md "Solvers", so part of that is gone). A child process that ends returns
+all of what is left to the system, so the study runs these stages (the reference, the identification, each per-state
 check) in a child of its own when the mesh is large (:func:`isolation_wanted`).
 
 The child is started with the ``spawn`` method (a fresh interpreter: forking a process whose

@@ -5,9 +5,10 @@ that ran it: allocator pools and sparse-solver data that Python never sees and t
 C libraries do not hand back (measured at the paper size: about 2.5 GiB after the contact
 reference, about 3 GiB more after each per-state contact check; docs/study.md, "Memory at
 the paper size"; since 2026-12-18 every factorization releases all of its PARDISO memory
-when closed, docs/fem.md "Solvers", so part of that is gone). A child process that ends returns
-all of what is left to the system, so the study runs these stages (the reference, the identification, each per-state
-check) in a child of its own when the mesh is large (:func:`isolation_wanted`).
+when closed, docs/fem.md "Solvers", so part of that is gone). A child process that ends
+returns all of what is left to the system, so the study runs these stages (the reference,
+the identification, each per-state check) in a child of its own when the mesh is large
+(:func:`isolation_wanted`).
 
 The child is started with the ``spawn`` method (a fresh interpreter: forking a process whose
 MKL / OpenMP threads already run is not safe). It receives its input as a pickle, reports

@@ -52,12 +52,15 @@ def _resident_bytes() -> int:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
+# PARDISO is the backend whose memory lives outside Python (scipy and CHOLMOD free theirs with
+# the object), and the resident size is read from Linux's /proc: elsewhere there is nothing to
+# measure.
 @pytest.mark.skipif("pardiso" not in available_backends() or not os.path.exists("/proc/self/statm"),
                     reason="needs PARDISO and Linux /proc")
 def test_pardiso_close_returns_the_memory():
     """Closing releases all of PARDISO's memory for the matrix (phase -1): 20 factorizations
-    of a 43,200-DOF matrix, each closed, leave the process no larger. With phase 0 (L and U
-    only) each cycle kept 12.5 MB of analysis data, 250 MB over 20 cycles (docs/fem.md)."""
+    of a 43,200-DOF matrix, each closed, grow the process by less than 50 MB. With phase 0 (L
+    and U only) the same 20 cycles grew it by 275 MB (measured; docs/fem.md "Solvers")."""
     n = 120
     lap = sp.diags([np.full(n, 2.0), -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1])
     a = sp.kron(sp.kron(sp.eye(n), lap) + sp.kron(lap, sp.eye(n)), sp.eye(3))

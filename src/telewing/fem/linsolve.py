@@ -144,7 +144,7 @@ def _pardiso(a: sp.csr_matrix, positive_definite: bool, refinement_steps: int) -
     def close() -> None:
         # Phase -1, all of the handle's memory: each Factorization owns its handle. Phase 0
         # releases only L and U and keeps the analysis data, a leak of every factorization
-        # (measured, docs/fem.md "Sparse solvers": a process that solved the coarse rod model
+        # (measured, docs/fem.md "Solvers": a process that solved the coarse rod model
         # eight times held 1.38 GiB instead of 0.31 GiB).
         solver.free_memory(everything=True)
 

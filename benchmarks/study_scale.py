@@ -3,15 +3,15 @@
 Runs the stages of :mod:`telewing.study` one after the other in this process (the sweep through
 :func:`telewing.study.run_study` with ``--workers``), in a run folder (default a temporary one),
 and prints for every stage its wall time, this process's peak resident memory after it
-(``ru_maxrss``) and the peak of the whole process tree so far: the study runs its heavy
-stages in child processes on large meshes (``--isolate``, default ``auto``;
-:mod:`telewing.study.isolated`), so the memory that counts is the sum of the resident sets of
-this process and its children, sampled every second from ``/proc`` (Linux). Issue 7's target
+(``ru_maxrss``) and the peak of the whole process tree so far: with ``--isolate always`` the
+study runs its heavy stages in child processes (:mod:`telewing.study.isolated`; default
+``never``), so the memory that counts is the sum of the resident sets of this process and its
+children, sampled every second from ``/proc`` (Linux). Issue 7's target
 at ``paper``: under 60 minutes and under 16 GB (read as 16 GiB, the RAM of a "16 GB" laptop)
 on the 2-core machine.
 
 Run:  python benchmarks/study_scale.py [--preset paper] [--workers 1] [--out DIR] [--config FILE]
-                                       [--isolate auto|always|never]
+                                       [--isolate never|always]
 
 With ``--out DIR`` an interrupted run continues where it stopped (the study's run folder: the
 mesh and reference reused, the swarm from its last checkpointed iteration; the times printed
@@ -89,8 +89,8 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", default=None, help="run folder (default: temporary)")
     parser.add_argument("--config", default=None, help="study configuration (TOML)")
-    parser.add_argument("--isolate", default="auto", choices=("auto", "always", "never"),
-                        help="heavy stages in child processes (default auto: on large meshes)")
+    parser.add_argument("--isolate", default="never", choices=("never", "always"),
+                        help="heavy stages in child processes (default never)")
     args = parser.parse_args(argv)
     config = Config() if args.config is None else load_config(args.config)
     config = replace(config, mesh=replace(config.mesh, preset=args.preset))

@@ -7,7 +7,7 @@ import signal
 import numpy as np
 import pytest
 
-from telewing.study.isolated import ISOLATE_FROM_NODES, isolation_wanted, run_isolated
+from telewing.study.isolated import isolation_wanted, run_isolated
 
 
 def _square(payload, say):
@@ -48,11 +48,9 @@ def test_a_child_that_dies_is_reported_with_its_signal():
 
 
 def test_when_stages_are_isolated():
-    assert not isolation_wanted("auto", ISOLATE_FROM_NODES - 1)
-    assert isolation_wanted("auto", ISOLATE_FROM_NODES)
-    assert isolation_wanted("always", 10) and not isolation_wanted("never", 10**6)
-    with pytest.raises(ValueError, match="isolate must be one of auto, always, never; got 'yes'"):
-        isolation_wanted("yes", 10)
+    assert isolation_wanted("always") and not isolation_wanted("never")
+    with pytest.raises(ValueError, match="isolate must be one of never, always; got 'auto'"):
+        isolation_wanted("auto")
 
 
 def _parent_of_a_long_child(payload, say):

@@ -20,7 +20,6 @@ telewing identify"); the wing's own flags are refused there.
 from __future__ import annotations
 
 import time
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -211,7 +210,6 @@ def run(args) -> int:
     from ..equivalence.states import ACCURACY_BOUNDS
     from ..equivalence.wing import prepare_wing_fitness
     from ..fem.dofs import build_dof_map
-    from ..study.isolated import isolation_wanted, run_stage
     from ..study.runner import check_task, reference_task
     from ..study.settings import CheckSettings, IdentificationStageSettings, ReferenceSettings
     from ..study.stages import identification_stage, mesh_stage
@@ -221,8 +219,9 @@ def run(args) -> int:
     e_mm = 1e3 * config.geometry.extension_min_m
     _say(f"{args.preset} wing at e = {e_mm:g} mm: {wing.mesh.n_nodes} nodes, "
          f"{build_dof_map(wing.mesh).n_dofs} DOFs ({time.perf_counter() - t0:.1f} s)")
-    # a large mesh: the contact solves in children, whose memory is returned when they end
-    heavy = partial(run_stage, say=_say, isolated=isolation_wanted("auto", wing.mesh.n_nodes))
+    def heavy(name, task, payload):
+        """A stage of the study's, in this process (``name``: for the study's child processes)."""
+        return task(payload, _say)
 
     ref_settings = ReferenceSettings.of(config)
     reference = heavy("reference", reference_task, (wing, ref_settings))

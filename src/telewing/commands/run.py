@@ -55,13 +55,12 @@ def register(subparsers) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://host:port) instead of local "
                         "processes; needs telewing[dask]")
-    from ..study.isolated import ISOLATE_CHOICES, ISOLATE_FROM_NODES
+    from ..study.isolated import ISOLATE_CHOICES
 
-    p.add_argument("--isolate", default="auto", choices=ISOLATE_CHOICES,
-                   help="run the contact reference, the identification and the per-state "
-                        "checks in child processes, so that the memory their solvers keep is "
-                        f"returned (default auto: on meshes of {ISOLATE_FROM_NODES:,} nodes or "
-                        "more, such as the paper preset)")
+    p.add_argument("--isolate", default="never", choices=ISOLATE_CHOICES,
+                   help="always: run the contact reference, the identification and the "
+                        "per-state checks in child processes, each returning all of its memory "
+                        "when it ends (default never: in this process)")
     p.add_argument("--quiet", action="store_true", help="print only the final table")
     p.add_argument("--force", action="store_true",
                    help="write into a folder that is not a telewing run folder (one with "
@@ -132,7 +131,7 @@ def resume_command(args) -> str:
         parts += ["--workers", str(args.workers)]
     if args.scheduler:
         parts += ["--scheduler", args.scheduler]
-    if getattr(args, "isolate", "auto") != "auto":
+    if getattr(args, "isolate", "never") != "never":
         parts += ["--isolate", args.isolate]
     parts += [flag for flag, on in (("--quiet", args.quiet), ("--force", args.force)) if on]
     return shlex.join(parts)

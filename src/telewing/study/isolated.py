@@ -1,14 +1,12 @@
 """Run one heavy stage in a child process, so that the memory its solvers keep goes with it.
 
-A contact solve or the swarm's set-up at the paper size leaves memory behind in the process
-that ran it: allocator pools and sparse-solver data that Python never sees and that the
-C libraries do not hand back (measured at the paper size: about 2.5 GiB after the contact
-reference, about 3 GiB more after each per-state contact check; docs/study.md, "Memory at
-the paper size"; since 2026-12-18 every factorization releases all of its PARDISO memory
-when closed, docs/fem.md "Solvers", so part of that is gone). A child process that ends
-returns all of what is left to the system, so the study runs these stages (the reference,
-the identification, each per-state check) in a child of its own when the mesh is large
-(:func:`isolation_wanted`).
+A child process that ends returns all of its memory to the system, whatever the C libraries
+(allocator pools, sparse-solver data) kept. The study can run its heavy stages (the contact
+reference, the identification, each per-state check) in a child of its own
+(``isolate="always"``). The default is ``"never"``: since every factorization releases all of
+its PARDISO memory when closed (docs/fem.md, "Solvers"), a stage leaves no memory behind that
+a child would return, and the paper-size study runs faster and no larger in one process
+(docs/study.md, "Parallel execution" and "Performance at the paper size").
 
 The child is started with the ``spawn`` method (a fresh interpreter: forking a process whose
 MKL / OpenMP threads already run is not safe). It receives its input as a pickle, reports
@@ -28,23 +26,15 @@ from collections.abc import Callable
 
 from .cache import dumps, loads
 
-#: ``isolate="auto"`` runs the heavy stages in child processes from this many mesh nodes on
-#: (the paper preset has 202,171, medium 33,525: there a process keeps about 0.6 GiB after
-#: the reference, which is not worth a child's start-up).
-ISOLATE_FROM_NODES = 100_000
-
-ISOLATE_CHOICES = ("auto", "always", "never")
+ISOLATE_CHOICES = ("never", "always")
 
 
-def isolation_wanted(isolate: str, n_nodes: int) -> bool:
+def isolation_wanted(isolate: str) -> bool:
     """Whether the heavy stages run in child processes.
 
     Parameters
     ----------
-    isolate : {"auto", "always", "never"}
-        ``auto``: from :data:`ISOLATE_FROM_NODES` mesh nodes on.
-    n_nodes : int
-        Nodes of the wing mesh.
+    isolate : {"never", "always"}
 
     Raises
     ------
@@ -53,7 +43,7 @@ def isolation_wanted(isolate: str, n_nodes: int) -> bool:
     """
     if isolate not in ISOLATE_CHOICES:
         raise ValueError(f"isolate must be one of {', '.join(ISOLATE_CHOICES)}; got {isolate!r}")
-    return isolate == "always" or (isolate == "auto" and n_nodes >= ISOLATE_FROM_NODES)
+    return isolate == "always"
 
 
 def _exit_with_parent(parent_pid: int, period_s: float = 1.0) -> None:

@@ -29,11 +29,10 @@ are submitted as soon as the state is done. Tasks receive and return plain pickl
 (:func:`telewing.study.cache.dumps`); only the calling process writes files.
 
 The mesh, the contact reference, the identification and the per-state contact checks are
-single tasks. On a large mesh (``isolate="auto"``: from
-:data:`~telewing.study.isolated.ISOLATE_FROM_NODES` nodes) the last three each run in a child
-process of their own (:mod:`telewing.study.isolated`), so that the memory their solvers keep
-is returned when they end (docs/study.md, "Memory at the paper size"); otherwise, and with
-``isolate="never"``, in the calling process. Computation does not print: progress is reported
+single tasks. They run in the calling process (``isolate="never"``, the default); with
+``isolate="always"`` the last three each run in a child process of their own
+(:mod:`telewing.study.isolated`), which returns all of its memory when it ends
+(docs/study.md, "Parallel execution"). Computation does not print: progress is reported
 through ``progress(message)``.
 """
 
@@ -334,7 +333,7 @@ def _timed(wall: dict, name: str, fn):
 
 
 def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | None = None,
-              progress: Progress | None = None, isolate: str = "auto") -> StudyResult:
+              progress: Progress | None = None, isolate: str = "never") -> StudyResult:
     """Run (or resume) the whole study in ``run_dir``.
 
     Parameters
@@ -348,10 +347,9 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         Dask distributed scheduler address (see :func:`study_executor`).
     progress : callable, optional
         ``progress(message)`` for every stage, swarm iteration block, state and point.
-    isolate : {"auto", "always", "never"}
+    isolate : {"never", "always"}
         Whether the contact reference, the identification and each per-state check run in a
-        child process of their own (``auto``: on meshes of at least
-        :data:`~telewing.study.isolated.ISOLATE_FROM_NODES` nodes). The results are the same.
+        child process of their own (``always``). The results are the same.
 
     Returns
     -------
@@ -360,10 +358,10 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     Raises
     ------
     ValueError
-        If ``isolate`` is not one of the three choices.
+        If ``isolate`` is not one of the two choices.
     """
     say = progress or (lambda message: None)
-    isolation_wanted(isolate, 0)  # a bad choice fails before anything runs
+    isolation_wanted(isolate)  # a bad choice fails before anything runs
     run_dir = Path(run_dir)
     store = StageStore.create(run_dir, report=say)  # an unusable cache file: one line
     (run_dir / "summary.json").unlink(missing_ok=True)  # not complete until rewritten
@@ -380,7 +378,7 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     say("mesh: meshing the wing" if not store.has("mesh", keys["mesh"]) else "mesh: cached")
     wing = stage("mesh", lambda: mesh_stage(config.wing_settings()))
     n_nodes = wing.mesh.nodes_m.shape[0]
-    apart = isolation_wanted(isolate, n_nodes)
+    apart = isolation_wanted(isolate)
     say(f"mesh: {n_nodes} nodes" + (
         "; the reference, the identification and the state checks run in child processes "
         "(their solvers' memory is returned when each ends)" if apart else ""))

@@ -219,12 +219,9 @@ def run(args) -> int:
     e_mm = 1e3 * config.geometry.extension_min_m
     _say(f"{args.preset} wing at e = {e_mm:g} mm: {wing.mesh.n_nodes} nodes, "
          f"{build_dof_map(wing.mesh).n_dofs} DOFs ({time.perf_counter() - t0:.1f} s)")
-    def heavy(name, task, payload):
-        """A stage of the study's, in this process (``name``: for the study's child processes)."""
-        return task(payload, _say)
 
     ref_settings = ReferenceSettings.of(config)
-    reference = heavy("reference", reference_task, (wing, ref_settings))
+    reference = reference_task((wing, ref_settings), _say)
     if not reference.static_converged:
         return _fail("the contact reference did not converge")
     closed = reference.closed_fraction
@@ -275,8 +272,7 @@ def run(args) -> int:
     states = []
     check = CheckSettings.of(config)
     for e_mm_state in args.extension:
-        sc = heavy(f"check {e_mm_state:g}", check_task,
-                   (wing, 1e-3 * e_mm_state, p, check, None))
+        sc = check_task((wing, 1e-3 * e_mm_state, p, check, None), _say)
         c = sc.correlation
         _say(f"e = {e_mm_state:g} mm: {sc.n_rods} rods, contact closed "
              f"{sc.closed_fraction[0]:.1%} / {sc.closed_fraction[1]:.1%}, static error "

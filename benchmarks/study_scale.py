@@ -35,6 +35,7 @@ from pathlib import Path
 
 from telewing.config import Config, load_config
 from telewing.study import run_study, write_outputs
+from telewing.study.isolated import ISOLATE_CHOICES
 
 
 def _peak_gb(who=resource.RUSAGE_SELF) -> float:
@@ -89,7 +90,7 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", default=None, help="run folder (default: temporary)")
     parser.add_argument("--config", default=None, help="study configuration (TOML)")
-    parser.add_argument("--isolate", default="never", choices=("never", "always"),
+    parser.add_argument("--isolate", default="never", choices=ISOLATE_CHOICES,
                         help="heavy stages in child processes (default never)")
     args = parser.parse_args(argv)
     config = Config() if args.config is None else load_config(args.config)

@@ -361,7 +361,7 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
         If ``isolate`` is not one of the two choices.
     """
     say = progress or (lambda message: None)
-    isolation_wanted(isolate)  # a bad choice fails before anything runs
+    apart = isolation_wanted(isolate)  # a bad choice fails before anything runs
     run_dir = Path(run_dir)
     store = StageStore.create(run_dir, report=say)  # an unusable cache file: one line
     (run_dir / "summary.json").unlink(missing_ok=True)  # not complete until rewritten
@@ -378,7 +378,6 @@ def run_study(config: Config, run_dir, *, workers: int = 1, scheduler: str | Non
     say("mesh: meshing the wing" if not store.has("mesh", keys["mesh"]) else "mesh: cached")
     wing = stage("mesh", lambda: mesh_stage(config.wing_settings()))
     n_nodes = wing.mesh.nodes_m.shape[0]
-    apart = isolation_wanted(isolate)
     say(f"mesh: {n_nodes} nodes" + (
         "; the reference, the identification and the state checks run in child processes "
         "(their solvers' memory is returned when each ends)" if apart else ""))

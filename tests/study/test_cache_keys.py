@@ -28,10 +28,10 @@ from telewing.study.runner import (
 )
 from telewing.study.stages import state_basis
 
+from .small_wing import MESH
+
 SMALL = {
-    "mesh": {"shell_element_size_mm": 80, "span_element_size_mm": 80,
-             "actuator_element_size_mm": 30, "middle_element_size_mm": 25,
-             "middle_span_element_size_mm": 90},
+    "mesh": MESH,
     "identification": {"n_particles": 8, "n_iterations": 6},
     "modes": {"n_modes": 10},
     "flutter": {"n_speeds": 40},

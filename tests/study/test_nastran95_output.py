@@ -19,12 +19,12 @@ import pytest
 from telewing.config import config_from_dict
 from telewing.study import run_study, write_outputs
 
+from .small_wing import MESH
+
 pytestmark = pytest.mark.optional("pynastran")
 
 CONFIG = {
-    "mesh": {"shell_element_size_mm": 80, "span_element_size_mm": 80,
-             "actuator_element_size_mm": 30, "middle_element_size_mm": 25,
-             "middle_span_element_size_mm": 90},
+    "mesh": MESH,
     "identification": {"method": "given"},
     "modes": {"n_modes": 10},
     "flutter": {"n_speeds": 40, "spline_max_points": 150},

@@ -368,6 +368,8 @@ def test_every_state_is_checked_against_its_own_contact_reference(study):
     assert f"fitness F = {summary['identification']['fitness']:.9f}" in report
     assert "## The rod model at every state, against that state's contact reference" in report
     assert f"| {summary['states'][0]['extension_mm']:g} (identified) |" in report
+    assert summary["identification"]["method"] == "swarm"
+    assert "- Identified rods: E = " in report and "Rods given" not in report
 
 
 def test_stages_in_child_processes_give_the_same_results(study, tmp_path):

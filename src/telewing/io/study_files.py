@@ -436,6 +436,7 @@ def summary_record(result, nastran95=None) -> dict:
             "fitness_criterion": config.identification.fitness,
             "n_evaluations": ident.n_evaluations,
             "history_best_fitness": _list(ident.history_best),
+            "method": config.identification.method,
             "search": ("log10 E, linear h and alpha; global-best PSO"
                        if config.identification.method == "swarm" else
                        "none: given parameters (identification method = 'given')"),

@@ -5,7 +5,8 @@ Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot sta
 - ``static_maps.png``: displacement magnitude of the focus nodes (planform view) of the
   contact reference and of the rod-equivalent model, and the static error map;
 - ``pso_convergence.png``: best ``1 - F`` per swarm iteration on a log axis (for the default
-  criterion ``relative_error`` the static error norm, docs/equivalence.md);
+  criterion ``relative_error`` the static error norm, docs/equivalence.md); not written for
+  rods given with ``[identification] method = "given"``;
 - ``mac.png``: the MAC matrix of the correlated modes;
 - ``modes_reference_e<mm>.png``, ``modes_e<mm>.png``: the first modes of the contact reference
   and of each state's rod model on the planform (upper-skin normal displacement), each panel
@@ -21,7 +22,7 @@ Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot sta
   condition, rod model and the contact reference's own modes, and their difference in percent
   (:func:`reference_flutter_figure`; with ``[study] correlate_states``).
 
-The report (``report.md``) shows the identified parameters, the correlation figures (which modes
+The report (``report.md``) shows the identified (or given) parameters, the correlation figures (which modes
 were compared, the paired modes' numbers and classes), every mode of the reference and of each
 state with its class (docs/modal.md), the flutter table, the humps (a "Humps" table when a row
 has any: every mode whose g crosses zero and comes back, its peak g and whether it counts as
@@ -262,14 +263,12 @@ def write_figures(result, out_dir) -> list[Path]:
     """Write every PNG figure of the study into ``out_dir``; returns the paths."""
     out = Path(out_dir)
     corr = result.identification.correlation
-    written = [
-        write_atomic(out / "static_maps.png", _png(static_maps_figure(result))),
-        write_atomic(out / "pso_convergence.png",
-                     _png(convergence_figure(result.identification.history_best,
-                                             result.config.identification.fitness))),
-        write_atomic(out / "mac.png", _png(mac_figure(
-            corr.modal.mac, corr.reference_mode_index + 1, corr.equivalent_mode_index + 1))),
-    ]
+    written = [write_atomic(out / "static_maps.png", _png(static_maps_figure(result)))]
+    if result.config.identification.method == "swarm":  # given rods: no swarm to plot
+        written.append(write_atomic(out / "pso_convergence.png", _png(convergence_figure(
+            result.identification.history_best, result.config.identification.fitness))))
+    written.append(write_atomic(out / "mac.png", _png(mac_figure(
+        corr.modal.mac, corr.reference_mode_index + 1, corr.equivalent_mode_index + 1))))
     written += write_mode_figures(result, out)
     for p in _select(result, "reference"):
         tag = f"e{1e3 * p.extension_m:g}"
@@ -370,13 +369,22 @@ def _modes_table(summary: dict) -> list[str]:
     return lines
 
 
+def _given(summary: dict) -> bool:
+    """Whether the study's rods were given (``[identification] method = "given"``), not
+    identified; summaries written before the method was recorded were identified."""
+    return summary["identification"].get("method", "swarm") == "given"
+
+
 def _checks_table(summary: dict) -> list[str]:
     """Every state's rod model against its own contact reference, with the bounds missed."""
     states = [s for s in summary["states"] if s.get("check")]
     if not states:
         return []
+    given = _given(summary)
+    rods = ("The rods given in the configuration" if given
+            else "The rods identified at the reference extension")
     lines = ["", "## The rod model at every state, against that state's contact reference", "",
-             "The rods identified at the reference extension, correlated at each extension with "
+             f"{rods}, correlated at each extension with "
              "the contact reference solved there (docs/equivalence.md, \"Every morph state\"; "
              "bounds: static 3 %, frequencies 1 %, paired MAC 0.99, off-pair 0.1).", "",
              "| extension [mm] | rods | static error [%] | frequency errors [%] | paired MAC min "
@@ -386,7 +394,7 @@ def _checks_table(summary: dict) -> list[str]:
         errors = " / ".join(f"{e:+.2f}" for e in c["paired_frequency_error_percent"])
         verdict = ("all hold" if not c["bounds_missed"]
                    else "**missed**: " + "; ".join(c["bounds_missed"]))
-        here = " (identified)" if c["identified_here"] else ""
+        here = (" (reference)" if given else " (identified)") if c["identified_here"] else ""
         lines.append(f"| {s['extension_mm']:g}{here} | {c['n_rods']} | "
                      f"{c['static_error_percent']:.2f} | {errors} | "
                      f"{min(c['paired_mac']):.4f} | {verdict} |")
@@ -530,6 +538,12 @@ def _nastran95_section(summary: dict) -> list[str]:
 def report_markdown(summary: dict, figures: list[str]) -> str:
     """The one-page Markdown report from the summary record and the figure file names."""
     ident, corr, ref = summary["identification"], summary["correlation"], summary["reference"]
+    if _given(summary):
+        rods = 'Rods given in the configuration ([identification] method = "given")'
+        search, at = "at the given set, no search.", "given"
+    else:
+        rods, at = "Identified rods", "identified"
+        search = f"after {ident['n_evaluations']} evaluations ({ident['search']})."
     lines = [
         "# telewing study report",
         "",
@@ -542,12 +556,11 @@ def report_markdown(summary: dict, figures: list[str]) -> str:
         "",
         f"- **Verdict against the accuracy bounds** (static error 3 %, frequency errors 1 %, "
         f"paired MAC 0.99, off-pair MAC 0.1): {_verdict(corr)}.",
-        f"- Identified rods: E = {ident['youngs_modulus_mpa']:.6g} MPa, h = "
+        f"- {rods}: E = {ident['youngs_modulus_mpa']:.6g} MPa, h = "
         f"{ident['gap_mm']:.4g} mm, alpha = {ident['length_coefficient']:.4g} (A = "
         f"{ident['rod_area_mm2']:g} mm^2); fitness F = {ident['fitness']:.9f} "
-        f"({ident.get('fitness_criterion', 'cosine')}) after "
-        f"{ident['n_evaluations']} evaluations ({ident['search']}).",
-        f"- Every criterion at the identified set: {_criteria(corr)}.",
+        f"({ident.get('fitness_criterion', 'cosine')}) {search}",
+        f"- Every criterion at the {at} set: {_criteria(corr)}.",
         f"- Static: maximum error {corr['max_static_error_percent']:.3g} % "
         f"(normalisation {corr['static_error_normalisation']}).",
         f"- Modes of the reference linearised about the **{ref['modal_base_state']}** state"

@@ -9,6 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from small_wing import MESH
 from telewing.aero.atmosphere import standard_atmosphere
 from telewing.config import config_from_dict
 from telewing.equivalence.rods import RodParameters
@@ -18,10 +19,8 @@ from telewing.study.stages import mesh_stage
 
 pytestmark = pytest.mark.optional("pynastran")
 
-#: A coarsened wing (as tests/study/test_study.py) with few spline points: the deck is small.
-SMALL = {"mesh": {"shell_element_size_mm": 80, "span_element_size_mm": 80,
-                  "actuator_element_size_mm": 30, "middle_element_size_mm": 25,
-                  "middle_span_element_size_mm": 90},
+#: The tests' coarsened wing (tests/small_wing.py) with few spline points: the deck is small.
+SMALL = {"mesh": MESH,
          "modes": {"n_modes": 10}, "flutter": {"n_speeds": 20, "spline_max_points": 60}}
 
 

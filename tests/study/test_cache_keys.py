@@ -13,6 +13,7 @@ import shutil
 import numpy as np
 import pytest
 
+from small_wing import MESH
 from telewing.config import SECTIONS, FlutterConfig, config_from_dict
 from telewing.equivalence.wing import build_equivalent_model, equivalent_modes
 from telewing.flutter.wing import spline_nodes, wing_modal_basis
@@ -27,8 +28,6 @@ from telewing.study.runner import (
     state_key,
 )
 from telewing.study.stages import state_basis
-
-from .small_wing import MESH
 
 SMALL = {
     "mesh": MESH,

@@ -9,10 +9,9 @@ import json
 
 import pytest
 
+from small_wing import MESH
 from telewing.config import config_from_dict
 from telewing.study import run_study, write_outputs
-
-from .small_wing import MESH
 
 CONFIG = {
     "mesh": MESH,

@@ -47,6 +47,36 @@ def test_a_child_that_dies_is_reported_with_its_signal():
         run_isolated("dies", _dies, None, lambda line: None)
 
 
+def test_a_child_that_dies_before_reading_a_large_payload_is_reported():
+    """A target the child cannot import (a module only this process has): the child dies at
+    start-up, before it reads its 8 MB payload. The caller reports it instead of blocking in
+    the payload's write (which it did while the payload went with the process's arguments)."""
+    import sys
+    import threading
+    import types
+
+    module = types.ModuleType("telewing_test_only_here")
+    exec("def target(payload, say):\n    return payload", module.__dict__)
+    sys.modules[module.__name__] = module
+    outcome = []
+
+    def call():
+        try:
+            run_isolated("unimportable", module.target, np.zeros(1_000_000), outcome.append)
+        except RuntimeError as exc:
+            outcome.append(exc)
+
+    try:
+        caller = threading.Thread(target=call, daemon=True)
+        caller.start()
+        caller.join(timeout=120.0)
+        assert not caller.is_alive(), "run_isolated still waits for a child that is gone"
+    finally:
+        del sys.modules[module.__name__]
+    (error,) = outcome
+    assert "unimportable: its child process ended without a result (exit code 1" in str(error)
+
+
 def test_when_stages_are_isolated():
     assert isolation_wanted("always") and not isolation_wanted("never")
     with pytest.raises(ValueError, match="isolate must be one of never, always; got 'auto'"):

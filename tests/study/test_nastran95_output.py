@@ -16,10 +16,9 @@ import json
 
 import pytest
 
+from small_wing import MESH
 from telewing.config import config_from_dict
 from telewing.study import run_study, write_outputs
-
-from .small_wing import MESH
 
 pytestmark = pytest.mark.optional("pynastran")
 

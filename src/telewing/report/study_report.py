@@ -22,12 +22,12 @@ Figures, on :class:`matplotlib.figure.Figure` with the Agg canvas (no pyplot sta
   condition, rod model and the contact reference's own modes, and their difference in percent
   (:func:`reference_flutter_figure`; with ``[study] correlate_states``).
 
-The report (``report.md``) shows the identified (or given) parameters, the correlation figures (which modes
-were compared, the paired modes' numbers and classes), every mode of the reference and of each
-state with its class (docs/modal.md), the flutter table, the humps (a "Humps" table when a row
-has any: every mode whose g crosses zero and comes back, its peak g and whether it counts as
-flutter against ``[flutter] hump_peak_g``), NASTRAN-95's flutter point of the reference state
-beside telewing's (``[output] nastran95``) and the figures; it states the modal
+The report (``report.md``) shows the identified (or given) parameters, the correlation figures
+(which modes were compared, the paired modes' numbers and classes), every mode of the reference
+and of each state with its class (docs/modal.md), the flutter table, the humps (a "Humps" table
+when a row has any: every mode whose g crosses zero and comes back, its peak g and whether it
+counts as flutter against ``[flutter] hump_peak_g``), NASTRAN-95's flutter point of the
+reference state beside telewing's (``[output] nastran95``) and the figures; it states the modal
 base state of the reference and lists the aerodynamics' validity warnings (Mach outside piston
 theory's range is a warning, not an error).
 """

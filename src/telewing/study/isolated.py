@@ -9,7 +9,8 @@ a child would return, and the paper-size study runs faster and no larger in one 
 (docs/study.md, "Parallel execution" and "Performance at the paper size").
 
 The child is started with the ``spawn`` method (a fresh interpreter: forking a process whose
-MKL / OpenMP threads already run is not safe). It receives its input as a pickle, reports
+MKL / OpenMP threads already run is not safe). It receives its input as a pickle through a
+pipe (a child that dies before it has read it is reported too, not waited for), reports
 progress lines back through a pipe and returns its result as a pickle; an exception raised in
 the child is raised again in the caller, and a child that dies (killed by the system when
 memory runs out) is reported as a :class:`RuntimeError` naming the stage and the exit code.
@@ -56,16 +57,20 @@ def _exit_with_parent(parent_pid: int, period_s: float = 1.0) -> None:
             os._exit(1)
 
 
-def _child(target: Callable, payload: bytes, connection, parent_pid: int) -> None:
-    """The child's side: run ``target(loads(payload), say)`` and send back its result (as
-    :func:`~telewing.study.cache.dumps` bytes: the meshes hold mapping proxies, which plain
-    pickle refuses) or its error."""
+def _child(target: Callable, inbox, connection, parent_pid: int) -> None:
+    """The child's side: read the payload from ``inbox``, run ``target(loads(payload), say)``
+    and send back its result (as :func:`~telewing.study.cache.dumps` bytes: the meshes hold
+    mapping proxies, which plain pickle refuses) or its error."""
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
 
     def say(message: str) -> None:
         connection.send(("progress", message))
 
     try:
+        try:
+            payload = inbox.recv_bytes()
+        finally:
+            inbox.close()
         result = dumps(target(loads(payload), say))
     except BaseException as exc:  # noqa: BLE001 - delivered to the parent
         try:
@@ -102,11 +107,24 @@ def run_isolated(name: str, target: Callable, payload, say: Callable[[str], None
     """
     context = multiprocessing.get_context("spawn")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(target, dumps(payload), send, os.getpid()),
+    inbox, outbox = context.Pipe(duplex=False)
+    process = context.Process(target=_child, args=(target, inbox, send, os.getpid()),
                               name=f"telewing {name}")
     process.start()
-    send.close()  # the child holds the only writing end: its death ends recv() with EOFError
+    # The child holds the only other ends: its death ends recv() with EOFError and send_bytes()
+    # with BrokenPipeError. The payload goes through a pipe of our own, not the process's
+    # arguments: multiprocessing writes those from start() while it holds a reading end of that
+    # pipe itself, so a child that died at start-up (a target it cannot import, the system out
+    # of memory) would block start() for ever once they exceed the pipe's buffer.
+    send.close()
+    inbox.close()
     try:
+        try:
+            outbox.send_bytes(dumps(payload))
+        except BrokenPipeError:
+            pass  # the child is gone: recv() below says so
+        finally:
+            outbox.close()
         while True:
             try:
                 kind, value = receive.recv()

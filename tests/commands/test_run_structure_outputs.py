@@ -27,6 +27,14 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sliding_plate"
 
 pytestmark = pytest.mark.optional("pynastran")
 
+#: How closely two runs of the chain agree in the maximum static error [percentage points of
+#: the largest reference displacement]. Threaded MKL does not sum in the same order from run to
+#: run: two in-process chains on this example gave F 0.99486873262 and ...264 (2e-11 apart) and
+#: the maximum error 0.4915393791 % and 0.4915393769 % (2.2e-9 points apart, 4.5e-9 of the
+#: value: a difference of two nearly equal fields). The files' other figures are compared
+#: relatively, to 1e-9.
+STATIC_ERROR_ATOL_PERCENT = 1e-7
+
 #: U.S. Standard Atmosphere 1976 at 12 000 m geometric altitude (NOAA-S/T 76-1562, Table I):
 #: density [kg/m^3] and speed of sound [m/s], five digits.
 USSA_12KM = (0.31194, 295.07)
@@ -171,11 +179,17 @@ def test_frequencies_mac_convergence_and_correlation_files(run, chain):
                                chain.identification.swarm.history_best, rtol=1e-9)
     record = json.loads((out / "correlation.json").read_text())
     for key, value in corr.summary().items():
-        np.testing.assert_allclose(record["summary"][key], value, rtol=1e-9, err_msg=key)
+        tolerance = ({"rtol": 0.0, "atol": STATIC_ERROR_ATOL_PERCENT}
+                     if key == "max_static_error_percent" else {"rtol": 1e-9})
+        np.testing.assert_allclose(record["summary"][key], value, err_msg=key, **tolerance)
     static = _csv(out / "static_error.csv")
     assert len(static) == chain.correlation.focus_nodes.size
     np.testing.assert_allclose(max(float(r["error_percent"]) for r in static),
-                               100 * corr.static.max_abs_error, rtol=1e-9)
+                               100 * corr.static.max_abs_error, rtol=0.0,
+                               atol=STATIC_ERROR_ATOL_PERCENT)
+    # within the run folder the two files give the same number (the CSV to its 10 digits)
+    np.testing.assert_allclose(max(float(r["error_percent"]) for r in static),
+                               record["summary"]["max_static_error_percent"], rtol=1e-9)
 
 
 def test_the_vtu_files_hold_both_models_the_contact_state_and_the_rods(run, chain, structure):

@@ -411,7 +411,7 @@ class StudyConfig:
         True, "-", "Solve the contact reference at every other extension too and correlate "
         "that state's rod model with it (static error, frequencies, MAC against the accuracy "
         "bounds; docs/equivalence.md, 'Every morph state'). One contact solve per extension, "
-        "run one at a time.")
+        "run one at a time.", choices=(True, False))
 
     def __post_init__(self) -> None:
         _validate_fields(self)

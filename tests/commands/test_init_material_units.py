@@ -42,3 +42,12 @@ def test_table_comments_point_to_the_docs():
     for name, title in TITLES.items():
         assert "SPEC" not in title, name
     assert "docs/geometry.md" in TITLES["geometry"]
+
+
+def test_every_setting_states_what_is_allowed():
+    """Each ``# default: ...; allowed: ...`` line names a range, choices or a rule, never
+    ``any`` (``[study] correlate_states`` said ``allowed: any`` for a boolean)."""
+    lines = [line for line in config_text().splitlines() if line.startswith("# default:")]
+    assert len(lines) > 80
+    vague = [line for line in lines if line.endswith("allowed: any")]
+    assert not vague, vague

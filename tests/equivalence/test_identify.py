@@ -81,3 +81,48 @@ def test_parameters_on_a_bound_of_the_search_box_are_reported():
     notes = bound_notes(near, box)
     assert len(notes) == 2 and "E = 10.11" in notes[0] and "alpha = 1 lies on the lower" in notes[1]
     assert bound_notes(RodParameters(1.0e7 * 10 ** 0.006, 0.5e-3, 5.0), box) == ()
+
+
+def test_a_swarm_still_improving_at_its_end_is_reported():
+    """The last 11 values of two measured 50 x 50 convergence curves (the studies' summary.json,
+    docs/equivalence.md): medium seed 1's best kept rising until iteration 47, 1 - F falling by
+    64 % over iterations 40-50; the default coarse run's had not moved since iteration 35."""
+    from telewing.equivalence.identify import STALL_TOLERANCE, stall_notes
+
+    medium_seed1 = np.r_[np.full(39, 0.99), 0.99929113, 0.99929113, 0.99961670, 0.99961670,
+                         0.99963902, 0.99971294, 0.99971294, 0.99974627, 0.99974627,
+                         0.99974627, 0.99974627]
+    notes = stall_notes(medium_seed1)
+    assert len(notes) == 1
+    assert "last 10 of 50 iterations" in notes[0]
+    assert "1 - F from 0.0007089 to 0.0002537, 64 % lower" in notes[0]
+    assert "[identification] n_iterations" in notes[0]
+    assert stall_notes(np.r_[np.linspace(0.9, 0.99854778, 35), np.full(15, 0.99854778)]) == ()
+    # the tolerance: a fall of 1 - F by just under / over 1 % over the window
+    start = 1.0 - 1e-3
+    for share, expected in ((0.99 * STALL_TOLERANCE, 0), (1.01 * STALL_TOLERANCE, 1)):
+        h = np.r_[np.full(40, start), np.full(10, 1.0 - 1e-3 * (1.0 - share))]
+        assert len(stall_notes(h)) == expected
+    # a single iteration, a perfect fit and non-finite values say nothing
+    assert stall_notes([0.5]) == ()
+    assert stall_notes([0.5, 1.0, 1.0, 1.0, 1.0]) == ()
+    assert stall_notes([-np.inf, -np.inf, 0.9, 0.95, 0.99]) != ()
+    assert stall_notes([-np.inf, -np.inf, -np.inf, -np.inf, -np.inf]) == ()
+
+
+def test_identification_notes_carry_bounds_and_stall(problem):
+    """``identification_notes`` of real swarms on the two blocks: 12 x 10 is still rising at
+    its end (1 - F 1.597e-4 -> 1.225e-4 over iterations 8-10, measured 23 % lower) and gets
+    the stall note; 12 x 30 has settled (1 - F = 9.97e-5 over its last 7 iterations) with h
+    on its upper bound, and gets the bound note only."""
+    from telewing.equivalence.identify import bound_notes, identification_notes
+
+    mdl, ref, itf, out, fm = problem
+    short, long = (identify(lambda p: fm.fitness(p, ref.u[out]), settings=PSOSettings(12, n))
+                   for n in (10, 30))
+    notes = identification_notes(short)
+    assert len(notes) == 1 + len(bound_notes(short.parameters, short.bounds))
+    assert "last 2 of 10 iterations" in notes[-1] and "% lower" in notes[-1]
+    notes = identification_notes(long)
+    assert notes == bound_notes(long.parameters, long.bounds)
+    assert len(notes) == 1 and "h = 1 mm lies on the upper bound" in notes[0]

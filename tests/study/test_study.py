@@ -272,11 +272,12 @@ def test_added_condition_computes_only_the_new_points(study, tmp_path):
 
 
 def test_a_bound_warning_of_the_identification_reaches_every_flutter_point(study):
-    """When the swarm ends on a bound of the search box, every flutter point computed with
-    those rods carries the warning in summary.json, and the summary lists it once."""
+    """When the swarm ends on a bound of the search box, or had not settled, every flutter point
+    computed with those rods carries the warning in summary.json, and the summary lists it
+    once."""
     import dataclasses
 
-    from telewing.equivalence.identify import bound_notes
+    from telewing.equivalence.identify import bound_notes, stall_notes
     from telewing.equivalence.rods import RodParameters
     from telewing.io.study_files import summary_record
     from telewing.study.settings import swarm_settings
@@ -285,11 +286,17 @@ def test_a_bound_warning_of_the_identification_reaches_every_flutter_point(study
     notes = bound_notes(RodParameters(1.0e7, 1.0e-3, 4.0),
                         swarm_settings(study["config"]).bounds)
     assert len(notes) == 2
-    ident = dataclasses.replace(result.identification, notes=notes)
+    stall = stall_notes([0.9, 0.99, 0.999])  # a swarm still rising at its end
+    assert len(stall) == 1
+    other = "the reference has 3 and the equivalent model 4 out-of-plane wing modes"
+    ident = dataclasses.replace(result.identification, notes=notes + stall + (other,))
     summary = summary_record(dataclasses.replace(result, identification=ident))
     rows = summary["flutter"]
-    assert rows and all(r["warnings"][:2] == list(notes) for r in rows)
+    # the notes on the rods reach every point; a note on the correlation only the summary
+    assert rows and all(r["warnings"][:3] == list(notes + stall) for r in rows)
+    assert not any(other in r["warnings"] for r in rows)
     assert [w for w in summary["warnings"] if "bound of the search box" in w] == list(notes)
+    assert stall[0] in summary["warnings"] and other in summary["warnings"]
     # this small run's own swarm (8 x 6): its notes are checked against its parameters
     own = bound_notes(result.identification.parameters,
                       swarm_settings(study["config"]).bounds)

@@ -8,7 +8,8 @@ At the first of ``[model] positions_mm``: the contact reference
 the rod model (:func:`~telewing.structure.chain.equivalent_solution`) and the correlation
 (:func:`~telewing.structure.chain.correlate_structure`) with the accuracy verdict
 (:data:`telewing.equivalence.states.ACCURACY_BOUNDS`); identified parameters on a bound of the
-search box are warned (:func:`telewing.equivalence.identify.bound_notes`). With
+search box and a swarm still improving at its end are warned
+(:func:`telewing.equivalence.identify.identification_notes`). With
 ``--position MM ...`` the identified rods are also correlated at those positions against a
 contact reference solved there (``states.json``). The flags override the file's
 ``[model.identification]`` and ``[model]`` values, validated as the file's keys; the wing's
@@ -89,7 +90,7 @@ def run_structure(args) -> int:
 
     from ..contact.reference import BASE_STATES
     from ..contact.solve import ContactNotConverged
-    from ..equivalence.identify import bound_notes
+    from ..equivalence.identify import identification_notes
     from ..equivalence.states import ACCURACY_BOUNDS
     from ..structure.chain import (
         contact_reference,
@@ -127,7 +128,7 @@ def run_structure(args) -> int:
          f"alpha = {p.length_coefficient:.4g}, F = {ident.fitness:.9f} "
          f"({1e3 * tm['per_evaluation_s']:.2f} ms per evaluation; fast path "
          f"{int(tm['n_interface_dofs'])} interface DOFs, {tm['setup_s']:.1f} s set-up)")
-    notes = bound_notes(p, ids.bounds)
+    notes = identification_notes(ident)
     for note in notes:
         _say(f"warning: {note}")
 

@@ -97,6 +97,59 @@ def bound_notes(parameters, bounds: ParameterBounds,
     return tuple(out)
 
 
+#: The swarm has not settled when the shortfall ``1 - F`` of its best fell by more than
+#: STALL_TOLERANCE (a share of it) over the last STALL_WINDOW share of its iterations
+#: (docs/equivalence.md, "Particle swarm"). Measured on the wing (50 x 50): the study's coarse
+#: seed 0 last moved by 6e-8 at iteration 35 (0 % over iterations 40-50); medium seeds 1 and
+#: 2 fell by 64 % and 8 % there, and other seeds then found other rod sets.
+STALL_WINDOW = 0.2
+STALL_TOLERANCE = 0.01
+
+
+def stall_notes(history_best, window: float = STALL_WINDOW,
+                tolerance: float = STALL_TOLERANCE) -> tuple[str, ...]:
+    """A warning when the swarm's best fitness was still rising at the end of its iterations.
+
+    A fixed number of iterations is the swarm's only stopping rule (docs/method.md §5); a
+    best value that still rose over the last iterations means the budget ended the search,
+    not the swarm's convergence.
+
+    Parameters
+    ----------
+    history_best : array_like, shape (n_iterations,)
+        Best fitness F per iteration (the convergence curve; F <= 1, 1 is best).
+    window : float
+        Share of the iterations looked at, counted back from the last (at least one).
+    tolerance : float
+        Fall of ``1 - F`` over that window, as a share of its value at the window's start,
+        above which the swarm counts as not settled.
+
+    Returns
+    -------
+    tuple of str
+        One message, or empty (settled, a single iteration, or values that are not finite).
+    """
+    h = np.asarray(history_best, dtype=float)
+    k = max(1, int(round(window * h.size)))
+    if h.size <= k:
+        return ()
+    before, after = 1.0 - h[-1 - k], 1.0 - h[-1]
+    if not (np.isfinite(before) and np.isfinite(after)) or before <= 0.0 \
+            or before - after <= tolerance * before:
+        return ()
+    return (f"identification: the best fitness still rose in the last {k} of {h.size} "
+            f"iterations (1 - F from {before:.4g} to {after:.4g}, "
+            f"{100.0 * (before - after) / before:.0f} % lower): the swarm has not settled, "
+            f"and more iterations ([identification] n_iterations) or another seed may find "
+            f"other rods (docs/equivalence.md, 'Repeatability')",)
+
+
+def identification_notes(result: IdentificationResult) -> tuple[str, ...]:
+    """The warnings on a swarm's result: parameters on a bound of the box
+    (:func:`bound_notes`) and a swarm that had not settled (:func:`stall_notes`)."""
+    return bound_notes(result.parameters, result.bounds) + stall_notes(result.swarm.history_best)
+
+
 def to_parameters(x: np.ndarray) -> np.ndarray:
     """Search points (n, 3) = (log10 E, h, alpha) -> parameters (n, 3) = (E [Pa], h, alpha)."""
     x = np.atleast_2d(np.asarray(x, dtype=float))

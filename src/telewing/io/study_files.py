@@ -396,9 +396,10 @@ def summary_record(result, nastran95=None) -> dict:
                  for k, s in enumerate(result.states)}
     for r in rows:  # a state whose interface is mostly without rods
         r["warnings"] = list(rod_notes.get(round(r["extension_mm"], 6), ())) + r["warnings"]
-    bound = [n for n in ident.notes if "bound of the search box" in n]
+    # the notes on the rods themselves (on a bound, a swarm not settled: identification_notes)
+    rods = [n for n in ident.notes if n.startswith("identification: ")]
     for r in rows:  # every flutter point uses those rods
-        r["warnings"] = bound + r["warnings"]
+        r["warnings"] = rods + r["warnings"]
     warnings = (list(ident.notes) + [n for notes in rod_notes.values() for n in notes]
                 + mach_warnings(rows))
     pairs = corr.pairs()

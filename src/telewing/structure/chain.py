@@ -6,7 +6,7 @@
     equivalent_solution   StructureState, RodParameters -> EquivalentSolution (static + modes)
     correlate_structure   ReferenceSolution, EquivalentSolution -> Correlation
     position_flutter      StructureState, EquivalentSolution -> StructureFlutter (or None)
-    chain_result          the stages' results -> ChainResult (correlation, bound notes)
+    chain_result          the stages' results -> ChainResult (correlation, identification notes)
     run_chain             UserStructure -> ChainResult (all of it, and the flutter per position)
 
 :func:`run_chain` calls the stages in that order in one go; a caller that stores the stages'
@@ -33,7 +33,7 @@ import numpy as np
 from ..contact.reference import linearised_modes, loaded_static
 from ..contact.solve import ContactSolution
 from ..equivalence.correlation import Correlation, correlate_responses
-from ..equivalence.identify import IdentificationResult, bound_notes
+from ..equivalence.identify import IdentificationResult, identification_notes
 from ..equivalence.pso import SwarmState
 from ..equivalence.rod_fit import IdentificationSettings, prepare_rod_fitness, run_identification
 from ..equivalence.rods import (
@@ -352,7 +352,8 @@ def position_flutter(state: StructureState,
 def chain_result(state0: StructureState, reference: ReferenceSolution,
                  identification: IdentificationResult, states, flutter) -> ChainResult:
     """The :class:`ChainResult` of the stages' results: the correlation at the first position
-    (:func:`correlate_structure`) and the notes on identified parameters on a bound.
+    (:func:`correlate_structure`) and the identification's notes (parameters on a bound, a swarm
+    that had not settled: :func:`telewing.equivalence.identify.identification_notes`).
 
     Parameters
     ----------
@@ -365,10 +366,9 @@ def chain_result(state0: StructureState, reference: ReferenceSolution,
     flutter : sequence of StructureFlutter
         One per position, or empty without ``[model.aero]``.
     """
-    s = state0.structure.settings
     correlation = correlate_structure(state0, reference, states[0])
     return ChainResult(reference, identification, correlation, tuple(states), tuple(flutter),
-                       bound_notes(identification.parameters, s.identification.bounds))
+                       identification_notes(identification))
 
 
 def run_chain(structure: UserStructure,

@@ -33,7 +33,7 @@ from ..contact.reference import (
     reference_modes,
     reference_static,
 )
-from ..equivalence.identify import IdentificationResult, bound_notes
+from ..equivalence.identify import IdentificationResult, identification_notes
 from ..equivalence.pso import SwarmState
 from ..equivalence.rods import RodParameters
 from ..equivalence.wing import (
@@ -372,7 +372,7 @@ def identification_stage(wing: WingMesh, reference: ReferenceResult,
     best = float(corr.fitness if history is None else ident.fitness)
     history = np.array([best]) if history is None else history
     if settings.method != "given":  # given parameters are the user's, not the swarm's
-        notes = bound_notes(params, settings.swarm.bounds) + tuple(notes)
+        notes = identification_notes(ident) + tuple(notes)
     return IdentificationStageResult(params, best, history, n_eval, corr, state, seconds,
                                      notes, ident)
 

@@ -183,8 +183,13 @@ def test_a_parameter_on_a_bound_is_warned_and_recorded(tmp_path, capsys):
     p = RodParameters(1e6 * params["youngs_modulus_mpa"], 1e-3 * params["gap_mm"],
                       params["length_coefficient"])
     notes = bound_notes(p, _settings(cfg).identification.bounds)
-    assert params["notes"] == list(notes)
-    for note in notes:
+    # then the note of a swarm still rising at its end: this 4 x 3 swarm is (measured: 1 - F
+    # 98 % lower at its 3rd iteration than at its 2nd)
+    assert params["notes"][:len(notes)] == list(notes)
+    stall = params["notes"][len(notes):]
+    assert len(stall) == 1 and "the swarm has not settled" in stall[0]
+    assert "last 1 of 3 iterations" in stall[0]
+    for note in params["notes"]:
         assert f"telewing identify: warning: {note}" in text
     assert not list(out.glob("*.png")) and not (out / "states.json").exists()
 

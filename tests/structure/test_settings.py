@@ -187,7 +187,9 @@ ERRORS = [
 
 
 @pytest.mark.parametrize(("path", "value", "message"), ERRORS,
-                         ids=[".".join(map(str, e[0])) + f"={e[1]!r}"[:30] for e in ERRORS])
+                         ids=[".".join(map(str, e[0]))
+                              + ("=<deleted>" if e[1] is _DELETE else f"={e[1]!r}"[:30])
+                              for e in ERRORS])
 def test_errors_name_the_key_and_what_is_allowed(table, path, value, message):
     with pytest.raises(ConfigError) as err:
         model_settings_from_toml(_set(table, path, value), EXAMPLE)

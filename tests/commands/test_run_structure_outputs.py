@@ -241,6 +241,68 @@ def test_the_report_has_every_stage_and_lists_every_file(run, chain):
     assert text.count("![") == 10  # every figure embedded
 
 
+def test_every_other_position_is_checked_against_its_own_contact_reference(run, chain,
+                                                                           structure):
+    """summary.json, report.md, the flutter points and the console carry the rods' check
+    against the contact reference solved at 40 and 80 mm (docs/structure.md, "The rods at
+    every position"), with the in-process chain's figures."""
+    from telewing.equivalence.states import ACCURACY_BOUNDS
+    from telewing.structure.chain import contact_reference
+
+    out, printed = run
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["correlate_positions"] is True and "checks" not in summary
+    first = summary["positions"][0]["check"]
+    assert first["identified_here"] is True
+    assert first["bounds_missed"] == summary["bounds_missed"]
+    assert [c.position_m for c in chain.checks] == [0.04, 0.08]
+    text = (out / "report.md").read_text()
+    assert "## The rods at every position, against that position's contact reference" in text
+    for row, check in zip(summary["positions"][1:], chain.checks, strict=True):
+        rec = row["check"]
+        assert rec["identified_here"] is False and rec["n_rods"] == row["n_rods"]
+        assert rec["bounds_missed"] == list(check.misses)
+        assert list(check.misses) == list(ACCURACY_BOUNDS.misses(check.correlation))
+        np.testing.assert_allclose(rec["paired_frequency_error_percent"],
+                                   100 * check.correlation.modal.relative_error, rtol=1e-9)
+        np.testing.assert_allclose(rec["static_error_percent"],
+                                   100 * check.correlation.static.max_abs_error, rtol=0.0,
+                                   atol=STATIC_ERROR_ATOL_PERCENT)
+        # the reference of the check is the contact solved at that position: its modes
+        ref = contact_reference(structure.at_position(check.position_m))
+        oop = ref.classes.out_of_plane[:summary["n_correlation_modes"]]
+        np.testing.assert_allclose(rec["reference_hz"], ref.modes.frequencies_hz[oop],
+                                   rtol=1e-9)
+        assert rec["closed_fraction"] == pytest.approx(
+            [float(np.mean(s.closed)) for s in ref.static.interfaces])
+        flutter = next(r for r in summary["flutter"]
+                       if r["position_mm"] == row["position_mm"])
+        carried = [w for w in flutter["warnings"] if "contact reference there" in w]
+        assert len(carried) == (1 if check.misses else 0)
+        assert f"| {row['position_mm']:g} | {rec['n_rods']} | " in text
+        assert f"check at {row['position_mm']:g} mm (contact reference solved there)" in printed
+    # on this example the rods miss the bounds at both (the second bending drifts away)
+    assert all(row["check"]["bounds_missed"] for row in summary["positions"][1:])
+
+
+def test_checks_switched_off_reuse_every_other_stage(run, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(run[0], out)
+    toml = _copy(tmp_path / "off", c=("n_correlation_modes = 3",
+                                      "n_correlation_modes = 3\ncorrelate_positions = false"))
+    code, printed, err = _run(toml, out)
+    assert code == 0, err
+    assert ": done" not in printed and "check " not in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["correlate_positions"] is False
+    assert sorted(summary["stages"]["reused"]) == sorted(
+        [*(f"{k} {p} mm" for k in ("state", "flutter") for p in (0, 40, 80)),
+         "reference", "identification"])
+    assert all(p["check"] is None for p in summary["positions"])
+    assert "against that position's contact reference" not in (out / "report.md").read_text()
+    assert not any("contact reference there" in w for w in summary["warnings"])
+
+
 def test_a_rerun_reuses_every_stage(run, chain, example):
     out, _ = run
     cache = sorted((out / "cache").glob("*.pkl"))
@@ -252,7 +314,9 @@ def test_a_rerun_reuses_every_stage(run, chain, example):
     assert "swarm iteration" not in printed and ": done" not in printed
     assert [p.stat().st_mtime_ns for p in sorted((out / "cache").glob("*.pkl"))] == stamps
     after = json.loads((out / "summary.json").read_text())
-    assert all(after["stages"]["reused"].values()) and len(after["stages"]["reused"]) == 8
+    # reference, identification, then per position a state and a flutter point, and a check
+    # at 40 and 80 mm
+    assert all(after["stages"]["reused"].values()) and len(after["stages"]["reused"]) == 10
     for key in ("reference", "identification", "correlation", "positions", "flutter"):
         assert after[key] == before[key], key
 

@@ -79,6 +79,37 @@ def test_the_chain_gives_the_expected_figures(chain):
                                    rtol=1e-6)
 
 
+def test_the_rods_checked_against_the_contact_at_every_other_position(chain, structure):
+    """The rods identified at 0 mm against the contact reference solved at 40 and 80 mm
+    (expected.json ``checks``): the static case holds (0.22 / 0.26 %), the second bending
+    drifts away (+2.20 / +4.52 %, 1.36 % at 0 mm) as the slider's overlap shortens."""
+    from telewing.structure.chain import check_position
+
+    result, _ = chain
+    got = result.summary()["checks"]
+    want = json.loads((EXAMPLE / "expected.json").read_text())["checks"]
+    assert [c["position_mm"] for c in got] == [c["position_mm"] for c in want] == [40.0, 80.0]
+    for g, w in zip(got, want, strict=True):
+        assert g["n_rods"] == w["n_rods"] and g["bounds_missed"] == w["bounds_missed"]
+        for key, value in w.items():
+            if isinstance(value, float) or key == "closed_fraction":
+                np.testing.assert_allclose(g[key], value, rtol=1e-6, err_msg=key)
+    # the check at the identified position is the identification's own correlation: the same
+    # contact solve, the same rod model
+    state0 = structure.at_position(0.0)
+    at0 = check_position(state0, result.states[0])
+    for key, value in result.correlation.summary().items():
+        np.testing.assert_allclose(at0.correlation.summary()[key], value, rtol=1e-9,
+                                   atol=1e-12, err_msg=key)
+    assert at0.closed_fraction == tuple(float(np.mean(s.closed))
+                                        for s in result.reference.static.interfaces)
+    # what it shows: the static case holds everywhere, the modes drift with the position
+    errors = [result.correlation.summary()["max_abs_frequency_error_percent"]]
+    errors += [c["max_abs_frequency_error_percent"] for c in got]
+    assert np.all(np.diff(errors) > 0.0) and max(c["max_static_error_percent"]
+                                                  for c in got) < 1.0
+
+
 def test_the_plate_softens_and_flutters_earlier_as_it_slides_out(chain):
     result, _ = chain
     first = [s.modes.frequencies_hz[0] for s in result.states]

@@ -108,6 +108,8 @@ ERRORS = [
                               "'touching'"),
     (("normal_axis",), "w", "[model] normal_axis = 'w' is not one of 'x', 'y', 'z'"),
     (("span_axis",), "z", "[model] normal_axis and span_axis must differ"),
+    (("correlate_positions",), "yes", "[model] correlate_positions must be a boolean (true or "
+                                      "false), got string"),
     (("focus",), 20, "[model] focus must be a string, got integer 20"),
     (("load",), "10", "[model] load must be a load set id (integer) or a table"),
     (("load",), {"pressure_pa": 1.0}, "[model] load: missing key 'surface'"),

@@ -93,6 +93,7 @@ def run_structure(args) -> int:
     from ..equivalence.identify import identification_notes
     from ..equivalence.states import ACCURACY_BOUNDS
     from ..structure.chain import (
+        check_position,
         contact_reference,
         correlate_structure,
         equivalent_solution,
@@ -150,30 +151,26 @@ def run_structure(args) -> int:
 
     states = []  # the rods at the other positions, against a contact reference solved there
     for position_m in settings.positions_m[1:] if args.position else ():
-        t1 = time.perf_counter()
         where = f"position {1e3 * position_m:g} mm"
         st = structure.at_position(position_m)
-        try:
-            ref_p = contact_reference(st)
-        except ContactNotConverged as exc:
-            print(f"{PROG}: error: the contact reference at {where} did not converge ({exc})",
-                  file=sys.stderr)
-            return 1
         eq_p = equivalent_solution(st, p)
         try:
-            c = correlate_structure(st, ref_p, eq_p)
+            check = check_position(st, eq_p)
+        except ContactNotConverged as exc:
+            print(f"{PROG}: error: {exc}", file=sys.stderr)
+            return 1
         except ValueError as exc:
-            return fail(PROG, f"{where}: {exc} ([model] n_modes = {settings.n_modes}: "
-                              f"--modes-computed)")
-        misses = ACCURACY_BOUNDS.misses(c)
-        closed_p = [float(s.closed.mean()) for s in ref_p.static.interfaces]
-        _say(f"{where}: contact closed {' / '.join(f'{f:.1%}' for f in closed_p)}, "
-             f"{_correlation_line(eq_p.n_rods, c)} ({time.perf_counter() - t1:.1f} s)")
+            return fail(PROG, f"{exc} ([model] n_modes = {settings.n_modes}: --modes-computed)")
+        c = check.correlation
+        _say(f"{where}: contact closed "
+             f"{' / '.join(f'{f:.1%}' for f in check.closed_fraction)}, "
+             f"{_correlation_line(check.n_rods, c)} ({check.seconds:.1f} s)")
         for line in pair_lines(c):
             _say(line)
-        _say(f"{where} accuracy bounds: " + verdict(misses))
-        states.append(files.state_record({"position_mm": 1e3 * position_m}, eq_p.n_rods,
-                                         closed_p, misses, c, ref_p.base_state))
+        _say(f"{where} accuracy bounds: " + verdict(check.misses))
+        states.append(files.state_record({"position_mm": 1e3 * position_m}, check.n_rods,
+                                         check.closed_fraction, check.misses, c,
+                                         check.base_state))
 
     rods = {pair.name: rs.statistics() for pair, rs in
             zip(settings.contact, equivalent.rod_sets, strict=True)}

@@ -145,6 +145,15 @@ def run_structure(args) -> int:
           f"{c['max_abs_frequency_error_percent']:.3g} %, paired MAC >= "
           f"{c['min_paired_mac']:.4f}; accuracy bounds: "
           f"{'all hold' if not missed else 'missed: ' + '; '.join(missed)}")
+    for p in record["positions"][1:]:  # the rods against the contact reference there
+        if p.get("check"):
+            k = p["check"]
+            err = max((abs(e) for e in k["paired_frequency_error_percent"]), default=0.0)
+            print(f"check at {p['position_mm']:g} mm (contact reference solved there): static "
+                  f"error {k['static_error_percent']:.3g} %, frequency errors up to "
+                  f"{err:.3g} %, paired MAC >= {min(k['paired_mac']):.4f}; accuracy bounds: "
+                  + ("all hold" if not k["bounds_missed"]
+                     else "missed: " + "; ".join(k["bounds_missed"])))
     for note in record["notes"]:
         print(f"note: {note}")
     print(position_table(record))

@@ -10,7 +10,9 @@ from it.
 file                   content
 =====================  ==================================================================
 summary.json           :func:`structure_record`: deck, units, model size, every stage's
-                       figures, the flutter rows, warnings, which stages were reused
+                       figures, per position the rods' check against the contact there
+                       (:func:`position_check_records`), the flutter rows, warnings, which
+                       stages were reused
 flutter.csv            one row per position (:data:`FLUTTER_COLUMNS`); empty flutter fields
                        and ``status`` = ``no flutter below V_max`` where no crossing in the
                        speed range counts as flutter
@@ -51,6 +53,7 @@ from .study_files import (  # the study's rounding of numbers in JSON
     WARNING_SEPARATOR,
     _list,
     _num,
+    check_record,
     crossing_records,
     hump_note,
     mode_class_rows,
@@ -160,6 +163,26 @@ def _rods(state, settings) -> dict:
             for pair, rods in zip(settings.contact, state.rod_sets, strict=True)}
 
 
+def position_check_records(result, correlate_positions: bool = True) -> list:
+    """Per position of a ``ChainResult``: its rod model against the contact reference of that
+    position (:func:`telewing.io.study_files.check_record`: static error, paired frequencies
+    and MAC, the accuracy bounds missed), or None for every position when
+    ``correlate_positions`` is off. The first position's record is the identification's own
+    correlation (``identified_here``)."""
+    if not correlate_positions:
+        return [None] * len(result.states)
+    corr = result.correlation
+    closed = [float(np.asarray(i.closed).mean()) for i in result.reference.static.interfaces]
+    out = [check_record(corr, ACCURACY_BOUNDS.misses(corr), closed, result.states[0].n_rods,
+                        True)]
+    by_position = {round(c.position_m, 12): c for c in result.checks}
+    for state in result.states[1:]:
+        c = by_position.get(round(state.position_m, 12))
+        out.append(None if c is None else check_record(c.correlation, c.misses,
+                                                       c.closed_fraction, c.n_rods, False))
+    return out
+
+
 def structure_record(result, structure, *, deck_sha256: str, seconds: float,
                      reused: dict | None = None, wall_s: dict | None = None,
                      resumed_at: int | None = None) -> dict:
@@ -189,6 +212,8 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
         extended by: ``deck``, ``deck_sha256``, ``units``, ``model`` (nodes, elements,
         DOFs, blocks), ``flutter_settings`` (method, speeds, panels; None without
         ``[model.aero]``), ``reference.interfaces`` (closed points per interface),
+        ``positions[].check`` (:func:`position_check_records`; None with ``[model]
+        correlate_positions = false``),
         ``reference.mode_classes`` (every mode), ``identification`` (criterion, rod area,
         swarm, box, convergence curve, timings), ``correlation_record`` (every compared mode,
         the pairs, the MAC), ``bounds_missed``, per position ``mode_classes`` and ``rods``
@@ -198,6 +223,7 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
 
     s = structure.settings
     summary = result.summary()
+    summary.pop("checks")  # positions[].check has them, with every paired mode
     ref, ident, corr = result.reference, result.identification, result.correlation
     mesh = structure.bulk.mesh
     pso, box = ident.swarm.settings, ident.bounds
@@ -226,12 +252,24 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
     for row, state in zip(summary["positions"], result.states, strict=True):
         row["mode_classes"] = mode_class_rows(state.classes, state.modes.frequencies_hz)
         row["rods"] = _rods(state, s)
+    checks = position_check_records(result, s.correlate_positions)
+    for row, check in zip(summary["positions"], checks, strict=True):
+        row["check"] = check
+    missed = {round(r["position_mm"], 6): (
+        f"the rod model misses the accuracy bounds against the contact reference there: "
+        f"{'; '.join(r['check']['bounds_missed'])}")
+        for r in summary["positions"][1:] if r["check"] and r["check"]["bounds_missed"]}
     rows = flutter_rows(result)
+    for r in rows:  # a flutter point of a position whose rods miss the bounds there
+        if round(r["position_mm"], 6) in missed:
+            r["warnings"].insert(0, missed[round(r["position_mm"], 6)])
     for row, fl in zip(summary["positions"], rows or [None] * len(result.states), strict=True):
         if fl is not None:
             row.update({k: fl[k] for k in ("flutter_mach", "coupled_modes", "status", "valid")})
     warnings = list(result.notes) + [f"position {r['position_mm']:g} mm: {w}" for r in rows
                                      for w in r["warnings"]]
+    if not rows:  # no flutter points to carry them
+        warnings += [f"position {p:g} mm: {w}" for p, w in missed.items()]
     return {
         "telewing_version": __version__, "kind": "user structure",
         "deck": str(s.bdf_path), "deck_sha256": deck_sha256, "units": s.units,
@@ -245,6 +283,7 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
                              for b in mesh.blocks]},
         "positions_mm": [_num(1e3 * p) for p in s.positions_m],
         "n_modes": s.n_modes, "n_correlation_modes": s.n_correlation_modes,
+        "correlate_positions": s.correlate_positions,
         "flutter_settings": None if s.aero is None else {
             "method": s.flutter.method, "n_modes": s.flutter.n_modes,
             "speed_min_mps": _num(s.flutter.speed_min_mps),

@@ -236,7 +236,11 @@ def flutter_row(point, config, reused: bool = False) -> dict:
     }
 
 
-def _check_record(corr, misses, closed, n_rods, identified: bool) -> dict:
+def check_record(corr, misses, closed, n_rods, identified: bool) -> dict:
+    """The JSON record of a rod model against the contact reference of its own morph state
+    (extension or position): rods, closed share per interface, static error [%], paired
+    frequencies [Hz] and errors [%], paired and largest off-pair MAC, the bounds missed;
+    ``identified_here`` marks the state the rods were identified at."""
     modal = corr.modal
     return {"identified_here": identified,
             "n_rods": int(n_rods),
@@ -268,12 +272,12 @@ def state_check_records(result) -> list:
     out = []
     for s, c in zip(result.states, checks, strict=True):
         if c is not None:
-            out.append(_check_record(c.correlation, c.misses, c.closed_fraction, c.n_rods,
+            out.append(check_record(c.correlation, c.misses, c.closed_fraction, c.n_rods,
                                      False))
         elif (abs(s.extension_m - ref.extension_m) < 1e-12
               and result.config.study.correlate_states):
             corr = ident.correlation  # its contact state: reference.closed_contact_points
-            out.append(_check_record(corr, ACCURACY_BOUNDS.misses(corr), (), s.n_rods, True))
+            out.append(check_record(corr, ACCURACY_BOUNDS.misses(corr), (), s.n_rods, True))
         else:
             out.append(None)
     return out

@@ -7,7 +7,8 @@ the positions, the contact reference (closed contact points per interface, every
 class), the identified rods with the fitness, every criterion and the bound warnings, the
 correlation at the first position (static error, paired frequencies and MAC, the verdict
 against the accuracy bounds), one table of rods, frequencies and flutter point per position,
-the modes of every position, the warnings and the files.
+the modes of every position, the rods at every position against the contact reference solved
+there (with the bounds missed), the warnings and the files.
 """
 
 from __future__ import annotations
@@ -186,6 +187,32 @@ def _positions(record: dict) -> list[str]:
     return lines
 
 
+def _checks(record: dict) -> list[str]:
+    """Every position's rod model against the contact reference solved there, with the
+    accuracy bounds missed; [] when the run did not check (``correlate_positions`` off)."""
+    rows = [p for p in record["positions"] if p.get("check")]
+    if len(rows) < 2:
+        return []
+    lines = ["", "## The rods at every position, against that position's contact reference", "",
+             "The rods identified at the first position, correlated at each position with the "
+             "contact reference solved there (docs/structure.md, \"The rods at every "
+             "position\"; bounds: static 3 %, frequencies 1 %, paired MAC 0.99, off-pair 0.1).",
+             "", "| position [mm] | rods | contact closed | static error [%] | frequency errors "
+             "[%] | paired MAC min | off-pair MAC max | bounds |",
+             "|---|---|---|---|---|---|---|---|"]
+    for p in rows:
+        c = p["check"]
+        errors = " / ".join(f"{e:+.2f}" for e in c["paired_frequency_error_percent"])
+        closed = " / ".join(f"{100 * f:.1f} %" for f in c["closed_fraction"])
+        verdict = ("all hold" if not c["bounds_missed"]
+                   else "**missed**: " + "; ".join(c["bounds_missed"]))
+        here = " (identified)" if c["identified_here"] else ""
+        lines.append(f"| {p['position_mm']:g}{here} | {c['n_rods']} | {closed} | "
+                     f"{c['static_error_percent']:.2f} | {errors} | {min(c['paired_mac']):.4f} "
+                     f"| {c['max_off_pair_mac']:.4f} | {verdict} |")
+    return lines
+
+
 def _flutter(record: dict) -> list[str]:
     f = record["flutter_settings"]
     if f is None:
@@ -220,7 +247,7 @@ def structure_report_markdown(record: dict, files: list[str]) -> str:
         The files of the run folder (relative paths), figures embedded by name.
     """
     lines = _head(record) + _reference(record) + _identification(record)
-    lines += _correlation(record) + _positions(record) + _flutter(record)
+    lines += _correlation(record) + _positions(record) + _checks(record) + _flutter(record)
     if record["warnings"]:
         lines += ["", "## Warnings", ""] + [f"- {w}" for w in record["warnings"]]
     names = sorted(set(files) | {"report.md", "summary.json", "manifest.json"})

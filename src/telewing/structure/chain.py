@@ -5,9 +5,12 @@
     identify_structure    StructureState, ReferenceSolution -> IdentificationResult (swarm)
     equivalent_solution   StructureState, RodParameters -> EquivalentSolution (static + modes)
     correlate_structure   ReferenceSolution, EquivalentSolution -> Correlation
+    check_position        StructureState, EquivalentSolution -> PositionCheck (the rods against
+                          a contact reference solved at that position)
     position_flutter      StructureState, EquivalentSolution -> StructureFlutter (or None)
     chain_result          the stages' results -> ChainResult (correlation, identification notes)
-    run_chain             UserStructure -> ChainResult (all of it, and the flutter per position)
+    run_chain             UserStructure -> ChainResult (all of it: the rod model, the check
+                          against the contact there and the flutter point at every position)
 
 :func:`run_chain` calls the stages in that order in one go; a caller that stores the stages'
 results (``telewing run``, :mod:`telewing.study.structure_runner`) calls the same functions one
@@ -31,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contact.reference import linearised_modes, loaded_static
-from ..contact.solve import ContactSolution
+from ..contact.solve import ContactNotConverged, ContactSolution
 from ..equivalence.correlation import Correlation, correlate_responses
 from ..equivalence.identify import IdentificationResult, identification_notes
 from ..equivalence.pso import SwarmState
@@ -277,6 +280,91 @@ def correlate_structure(state: StructureState, reference: ReferenceSolution,
 
 
 @dataclass(frozen=True, eq=False)
+class PositionCheck:
+    """The identified rods at one position against the contact reference solved there
+    (docs/structure.md, "The rods at every position"): a user's structure's counterpart of the
+    wing's :class:`telewing.equivalence.states.StateCorrelation`, with the reference's modes
+    as the structure's own ``ModalSolution``.
+
+    Attributes
+    ----------
+    position_m : float
+    n_rods : int
+        Rods of the rod model at this position.
+    closed_fraction : tuple of float
+        Share of each contact pair's points closed in this position's static reference.
+    correlation : Correlation
+        Static error on the focus nodes, frequencies and MAC of the first
+        ``n_correlation_modes`` out-of-plane modes (:func:`correlate_structure`).
+    misses : tuple of str
+        The accuracy bounds missed (:data:`telewing.equivalence.states.ACCURACY_BOUNDS`),
+        empty when all hold.
+    base_state : {"loaded", "touching"}
+        The contact state the reference's modes are linearised about.
+    reference_modes : ModalSolution
+        The contact reference's modes at this position (mass-normalised).
+    reference_classes : ModeClasses
+    seconds : float
+        Contact solve, modes and correlation [s].
+    """
+
+    position_m: float
+    n_rods: int
+    closed_fraction: tuple[float, ...]
+    correlation: Correlation
+    misses: tuple[str, ...]
+    base_state: str
+    reference_modes: ModalSolution
+    reference_classes: ModeClasses
+    seconds: float
+
+
+def check_position(state: StructureState, equivalent: EquivalentSolution) -> PositionCheck:
+    """Solve the contact reference at ``state``'s position and correlate the rod model of that
+    position with it (the article's claim that rods identified at one position represent the
+    contact at the others, checked: docs/structure.md, "The rods at every position").
+
+    Parameters
+    ----------
+    state : StructureState
+        The structure at the position.
+    equivalent : EquivalentSolution
+        The rod model at the same position (:func:`equivalent_solution`, identified rods).
+
+    Returns
+    -------
+    PositionCheck
+
+    Raises
+    ------
+    ContactNotConverged
+        The contact active set at this position did not settle (the message names the position
+        and the setting that skips the check).
+    ValueError
+        Fewer out-of-plane modes than ``n_correlation_modes`` in either model.
+    """
+    from ..equivalence.states import ACCURACY_BOUNDS
+
+    t0 = time.perf_counter()
+    where = f"position {1e3 * state.position_m:g} mm"
+    try:
+        reference = contact_reference(state)
+    except ContactNotConverged as exc:
+        raise ContactNotConverged(
+            f"the contact reference at {where} (the check of the rods there; [model] "
+            f"correlate_positions = false skips it) did not converge: {exc}",
+            exc.solution) from exc
+    try:
+        corr = correlate_structure(state, reference, equivalent)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+    closed = tuple(float(np.asarray(i.closed).mean()) for i in reference.static.interfaces)
+    return PositionCheck(state.position_m, equivalent.n_rods, closed, corr,
+                         ACCURACY_BOUNDS.misses(corr), reference.base_state, reference.modes,
+                         reference.classes, time.perf_counter() - t0)
+
+
+@dataclass(frozen=True, eq=False)
 class ChainResult:
     """The chain on a user's structure.
 
@@ -291,7 +379,11 @@ class ChainResult:
     flutter : tuple of StructureFlutter
         One per position (empty without ``[model.aero]``).
     notes : tuple of str
-        Identified parameters on a bound of the box.
+        The identification's warnings (parameters on a bound of the box, a swarm that had not
+        settled).
+    checks : tuple of PositionCheck
+        One per position after the first (the first is ``correlation``); empty with
+        ``[model] correlate_positions = false``.
     """
 
     reference: ReferenceSolution
@@ -300,10 +392,13 @@ class ChainResult:
     states: tuple[EquivalentSolution, ...]
     flutter: tuple[StructureFlutter, ...]
     notes: tuple[str, ...] = ()
+    checks: tuple[PositionCheck, ...] = ()
 
     def summary(self) -> dict:
-        """Headline figures in engineering units (mm, MPa, Hz, m/s): the ones of
-        ``examples/sliding_plate/expected.json``."""
+        """Headline figures in engineering units (mm, MPa, Hz, m/s, percent): the ones of
+        ``examples/sliding_plate/expected.json``; ``checks`` has one entry per position after
+        the first (:class:`PositionCheck`: rods, closed share per contact pair, the
+        correlation's summary figures, the accuracy bounds missed)."""
         p = self.identification.parameters
         c = self.correlation
         return {
@@ -324,6 +419,10 @@ class ChainResult:
             "positions": [_position_summary(st, fl) for st, fl in
                           zip(self.states, self.flutter or (None,) * len(self.states),
                               strict=True)],
+            "checks": [{"position_mm": 1e3 * c.position_m, "n_rods": c.n_rods,
+                        "closed_fraction": list(c.closed_fraction),
+                        **{k: float(v) for k, v in c.correlation.summary().items()},
+                        "bounds_missed": list(c.misses)} for c in self.checks],
             "notes": list(self.notes),
         }
 
@@ -350,7 +449,8 @@ def position_flutter(state: StructureState,
 
 
 def chain_result(state0: StructureState, reference: ReferenceSolution,
-                 identification: IdentificationResult, states, flutter) -> ChainResult:
+                 identification: IdentificationResult, states, flutter,
+                 checks=()) -> ChainResult:
     """The :class:`ChainResult` of the stages' results: the correlation at the first position
     (:func:`correlate_structure`) and the identification's notes (parameters on a bound, a swarm
     that had not settled: :func:`telewing.equivalence.identify.identification_notes`).
@@ -365,18 +465,22 @@ def chain_result(state0: StructureState, reference: ReferenceSolution,
         One per position, the first at ``state0``'s.
     flutter : sequence of StructureFlutter
         One per position, or empty without ``[model.aero]``.
+    checks : sequence of PositionCheck, optional
+        One per position after the first (:func:`check_position`), or empty.
     """
     correlation = correlate_structure(state0, reference, states[0])
     return ChainResult(reference, identification, correlation, tuple(states), tuple(flutter),
-                       identification_notes(identification))
+                       identification_notes(identification), tuple(checks))
 
 
 def run_chain(structure: UserStructure,
               callback: Callable[[int, float, RodParameters], None] | None = None, *,
               start: SwarmState | None = None,
               on_state: Callable[[SwarmState], None] | None = None) -> ChainResult:
-    """Contact reference, identification and correlation at the first position, then the rod
-    model and (with ``[model.aero]``) the flutter point at every position (docs/structure.md).
+    """Contact reference, identification and correlation at the first position, then at every
+    position the rod model, its check against the contact reference solved there (at the
+    other positions, unless ``[model] correlate_positions = false``) and (with
+    ``[model.aero]``) the flutter point (docs/structure.md).
 
     Parameters
     ----------
@@ -392,12 +496,15 @@ def run_chain(structure: UserStructure,
     reference = contact_reference(state0)
     ident = identify_structure(state0, reference, callback=callback, start=start,
                                on_state=on_state)
-    states, flutter = [], []
+    states, flutter, checks = [], [], []
     for p in s.positions_m:
-        state = state0 if p == s.positions_m[0] else structure.at_position(p)
+        first = p == s.positions_m[0]
+        state = state0 if first else structure.at_position(p)
         eq = equivalent_solution(state, ident.parameters)
         states.append(eq)
+        if not first and s.correlate_positions:
+            checks.append(check_position(state, eq))
         point = position_flutter(state, eq)
         if point is not None:
             flutter.append(point)
-    return chain_result(state0, reference, ident, states, flutter)
+    return chain_result(state0, reference, ident, states, flutter, checks)

@@ -45,7 +45,8 @@ FACE_SET_CARDS = ("BSURF", "BSURFS")
 
 _MODEL_KEYS = ("bdf", "units", "ignore", "spc", "mpc", "contact", "moving", "guide",
                "positions_mm", "load", "focus", "n_modes", "n_correlation_modes", "base_state",
-               "normal_axis", "span_axis", "aero", "identification", "flutter")
+               "normal_axis", "span_axis", "correlate_positions", "aero", "identification",
+               "flutter")
 _AERO_KEYS = ("corners_mm", "use_deck", "caero_id", "n_chord", "n_span", "moves", "airfoil",
               "spline_nodes", "altitude_m", "density_kgm3", "sound_speed_mps")
 
@@ -248,6 +249,9 @@ class StructureSettings:
     base_state : {"loaded", "touching"}
     normal_axis, span_axis : int
         Global axes (0, 1, 2) of the structure's normal and span for the mode classes.
+    correlate_positions : bool
+        Solve the contact reference at every position after the first and correlate the rod
+        model there with it (default True; docs/structure.md, "The rods at every position").
     aero : AeroSurfaceSettings or None
         None: no flutter.
     identification : IdentificationSettings
@@ -271,6 +275,7 @@ class StructureSettings:
     base_state: str = "loaded"
     normal_axis: int = 2
     span_axis: int = 1
+    correlate_positions: bool = True
     aero: AeroSurfaceSettings | None = None
     identification: IdentificationSettings = field(default_factory=IdentificationSettings)
     flutter: FlutterConfig = field(default_factory=FlutterConfig)
@@ -550,6 +555,8 @@ def model_settings_from_toml(table: dict, base_dir) -> StructureSettings:
         base_state=string_value(f"{w} base_state", table.get("base_state", "loaded"),
                            tuple(BASE_STATES)),
         normal_axis=axes["normal_axis"], span_axis=axes["span_axis"],
+        correlate_positions=bool_value(f"{w} correlate_positions",
+                                       table.get("correlate_positions", True)),
         aero=_aero("[model.aero]", table["aero"]) if "aero" in table else None,
         identification=identification_settings(ident), flutter=flutter)
 

@@ -10,7 +10,12 @@ under a key of what the stage reads (:func:`stage_keys`):
     identification    key(deck digest, the same but the modes' settings, position 1,
                           [model.identification], focus)                      (the swarm)
     state <p>         key(identification, reference, p)                       (rod model)
+    check <p>         key(deck digest, the reference's settings, p, state <p>,
+                          n_correlation_modes)       (contact reference at p, correlation)
     flutter <p>       key(state <p>, [model.aero], [model.flutter])
+
+(``check <p>`` at every position after the first, unless ``[model] correlate_positions =
+false``: :func:`telewing.structure.chain.check_position`)
 
 (the modes' settings, :data:`MODE_SETTINGS`: the number of modes, the contact state they are
 linearised about and the axes of their classes; the swarm reads the static solution only)
@@ -44,6 +49,7 @@ from ..equivalence.pso import SwarmState
 from ..structure.chain import (
     ChainResult,
     chain_result,
+    check_position,
     contact_reference,
     equivalent_solution,
     identify_structure,
@@ -57,7 +63,7 @@ Progress = Callable[[str], None]
 #: Settings of ``[model]`` that the contact reference does not read (the later stages do, or
 #: none: the deck's path, whose contents the digest stands for).
 NOT_READ_BY_THE_REFERENCE = ("bdf_path", "positions_m", "focus", "n_correlation_modes",
-                             "identification", "flutter", "aero")
+                             "correlate_positions", "identification", "flutter", "aero")
 
 #: Settings of ``[model]`` that only the modes read (of the reference and of the rod model),
 #: not the static solution the swarm is identified against.
@@ -88,8 +94,9 @@ def stage_keys(settings, deck_sha256: str) -> dict[str, str]:
     Returns
     -------
     dict of str to str
-        ``reference``, ``identification``, ``state <p> mm`` and ``flutter <p> mm`` per
-        position (the flutter keys only with ``[model.aero]``).
+        ``reference``, ``identification``, ``state <p> mm``, ``check <p> mm`` (positions after
+        the first, with ``correlate_positions``) and ``flutter <p> mm`` (with
+        ``[model.aero]``) per position.
     """
     p0 = float(settings.positions_m[0])
     reference = settings_key("structure reference", deck_sha256, _reference_settings(settings),
@@ -101,6 +108,10 @@ def stage_keys(settings, deck_sha256: str) -> dict[str, str]:
     for p in settings.positions_m:
         state = settings_key("structure state", identification, reference, float(p))
         keys[f"state {position_label(p)}"] = state
+        if settings.correlate_positions and float(p) != p0:
+            keys[f"check {position_label(p)}"] = settings_key(
+                "structure check", deck_sha256, _reference_settings(settings), float(p), state,
+                settings.n_correlation_modes)
         if settings.aero is not None:
             keys[f"flutter {position_label(p)}"] = settings_key(
                 "structure flutter", state, settings.aero, settings.flutter)
@@ -130,7 +141,7 @@ class StructureRun:
         :func:`stage_keys`.
     reused : dict of str to bool
         Per stage label (``reference``, ``identification``, ``state <p> mm``,
-        ``flutter <p> mm``): loaded from the cache.
+        ``check <p> mm``, ``flutter <p> mm``): loaded from the cache.
     wall_s : dict of str to float
         Wall time of each stage in this run [s].
     resumed_at : int or None
@@ -230,22 +241,34 @@ def run_structure_chain(structure: UserStructure, run_dir, deck_sha256: str, *,
         lambda r: f"F = {r.fitness:.9f}")
     store.drop_checkpoint("identification", keys["identification"])  # its result is stored
 
-    states, flutter = [], []
+    states, flutter, checks = [], [], []
     for p in s.positions_m:
         label = position_label(p)
         eq = stage(f"state {label}", "state", lambda p=p: equivalent_solution(
             at(p), ident.parameters), lambda e: f"{e.n_rods} rods, f1..3 = " + ", ".join(
             f"{f:.3f}" for f in e.modes.frequencies_hz[:3]) + " Hz")
         states.append(eq)
+        if f"check {label}" in keys:
+            checks.append(stage(f"check {label}", "check",
+                                lambda p=p, eq=eq: check_position(at(p), eq), _check_text))
         if s.aero is not None:
             flutter.append(stage(f"flutter {label}", "flutter",
                                  lambda p=p, eq=eq: position_flutter(at(p), eq),
                                  _flutter_text))
     t0 = time.perf_counter()
-    result = chain_result(state0, reference, ident, states, flutter)
+    result = chain_result(state0, reference, ident, states, flutter, checks)
     wall["correlation"] = time.perf_counter() - t0
     return StructureRun(result, state0, deck_sha256, keys, reused, wall,
                         resumed[0] if resumed else None)
+
+
+def _check_text(check) -> str:
+    s = check.correlation.summary()
+    bounds = "all hold" if not check.misses else "missed: " + "; ".join(check.misses)
+    return (f"against the contact reference there: static error "
+            f"{s['max_static_error_percent']:.3g} %, frequency errors up to "
+            f"{s['max_abs_frequency_error_percent']:.3g} %, paired MAC >= "
+            f"{s['min_paired_mac']:.4f}; accuracy bounds {bounds}")
 
 
 def _flutter_text(fl) -> str:

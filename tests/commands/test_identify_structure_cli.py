@@ -22,6 +22,19 @@ FILES = ("parameters.json", "convergence.csv", "frequencies.csv", "mac.csv", "co
 #: The small swarm of these tests (the example's file says 8 x 6).
 SWARM = {"n_particles": 6, "n_iterations": 4, "seed": 3}
 
+#: Two solves of the same chain agree in the maximum static error only to round-off of a
+#: difference of two nearly equal fields: threaded MKL does not sum in the same order twice
+#: (the command against the in-process chain: 2.1e-9 points apart on 1.035 % in one suite run;
+#: tests/commands/test_run_structure_outputs.py measured 2.2e-9). Absolute, in percentage
+#: points; the other figures are compared relatively, to 1e-9.
+STATIC_ERROR_ATOL_PERCENT = 1e-7
+
+
+def _close(key: str) -> dict:
+    """assert_allclose tolerances of a correlation summary figure between two solves."""
+    return ({"rtol": 0.0, "atol": STATIC_ERROR_ATOL_PERCENT}
+            if key == "max_static_error_percent" else {"rtol": 1e-9})
+
 pytestmark = pytest.mark.optional("pynastran")
 
 
@@ -125,7 +138,7 @@ def test_every_file_exists_and_holds_the_correlation(run, in_process):
     corr = in_process["corr"]
     record = json.loads((out / "correlation.json").read_text())
     for key, value in corr.summary().items():
-        np.testing.assert_allclose(record["summary"][key], value, rtol=1e-9, err_msg=key)
+        np.testing.assert_allclose(record["summary"][key], value, err_msg=key, **_close(key))
     assert record["modal_base_state"] == "loaded"
     assert record["reference_modes"] == [1, 2, 3]  # [model] n_correlation_modes = 3
     assert record["reference_classes"] == ["bending", "torsion", "bending"]
@@ -159,7 +172,8 @@ def test_the_verdict_at_a_second_position(run, in_process):
     np.testing.assert_allclose(st["closed_fraction"], in_process["closed40"], rtol=1e-12)
     corr40 = in_process["corr40"]
     for key, value in corr40.summary().items():
-        np.testing.assert_allclose(st["correlation"]["summary"][key], value, rtol=1e-9)
+        np.testing.assert_allclose(st["correlation"]["summary"][key], value, err_msg=key,
+                                   **_close(key))
     assert st["correlation"]["reference_classes"] == ["bending", "torsion", "bending"]
     verdict = "all hold" if not st["bounds_missed"] else \
         "MISSED: " + "; ".join(st["bounds_missed"])

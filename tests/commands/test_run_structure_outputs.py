@@ -285,6 +285,40 @@ def test_every_other_position_is_checked_against_its_own_contact_reference(run, 
     assert all(row["check"]["bounds_missed"] for row in summary["positions"][1:])
 
 
+def test_the_contact_reference_s_own_modes_are_flown_at_every_position(run, chain, structure):
+    """positions[].reference_flutter: the rod model's flutter analysis on the contact
+    reference's modes at each position, against that analysis run here on a contact reference
+    solved in the test; report.md and the console give the difference."""
+    from telewing.structure.chain import contact_reference, reference_flutter
+
+    out, printed = run
+    summary = json.loads((out / "summary.json").read_text())
+    text = (out / "report.md").read_text()
+    assert "## Flutter on the contact reference's own modes" in text
+    assert [f.position_m for f in chain.reference_flutter] == [0.0, 0.04, 0.08]
+    for row, rods, mine in zip(summary["positions"], chain.flutter, chain.reference_flutter,
+                               strict=True):
+        rec = row["reference_flutter"]
+        state = structure.at_position(1e-3 * row["position_mm"])
+        fresh = reference_flutter(state, contact_reference(state).modes).points
+        assert fresh.has_flutter and mine.points.has_flutter
+        # a separate contact solve and Lanczos run: round-off only
+        np.testing.assert_allclose(rec["flutter_speed_mps"], fresh.flutter_speed_mps,
+                                   rtol=1e-7)
+        np.testing.assert_allclose(rec["flutter_speed_mps"], mine.points.flutter_speed_mps,
+                                   rtol=1e-9)
+        np.testing.assert_allclose(rec["flutter_frequency_hz"], fresh.flutter_frequency_hz,
+                                   rtol=1e-7)
+        assert rec["coupled_modes"] == [m + 1 for m in fresh.participating_modes()]
+        v = rods.points.flutter_speed_mps
+        assert rec["rod_model_flutter_speed_mps"] == pytest.approx(v, rel=1e-9)
+        assert rec["difference_percent"] == pytest.approx(
+            100 * (v / fresh.flutter_speed_mps - 1), rel=1e-6)
+        assert f"| {row['position_mm']:g} | {v:.1f} | {rec['flutter_speed_mps']:.1f} | " in text
+        assert (f"flutter at {row['position_mm']:g} mm: rods {v:.1f} m/s, contact reference's "
+                f"own modes {rec['flutter_speed_mps']:.1f} m/s") in printed
+
+
 def test_checks_switched_off_reuse_every_other_stage(run, tmp_path):
     out = tmp_path / "run"
     shutil.copytree(run[0], out)
@@ -298,7 +332,8 @@ def test_checks_switched_off_reuse_every_other_stage(run, tmp_path):
     assert sorted(summary["stages"]["reused"]) == sorted(
         [*(f"{k} {p} mm" for k in ("state", "flutter") for p in (0, 40, 80)),
          "reference", "identification"])
-    assert all(p["check"] is None for p in summary["positions"])
+    assert all(p["check"] is None and p["reference_flutter"] is None
+               for p in summary["positions"])
     assert "against that position's contact reference" not in (out / "report.md").read_text()
     assert not any("contact reference there" in w for w in summary["warnings"])
 
@@ -314,9 +349,9 @@ def test_a_rerun_reuses_every_stage(run, chain, example):
     assert "swarm iteration" not in printed and ": done" not in printed
     assert [p.stat().st_mtime_ns for p in sorted((out / "cache").glob("*.pkl"))] == stamps
     after = json.loads((out / "summary.json").read_text())
-    # reference, identification, then per position a state and a flutter point, and a check
-    # at 40 and 80 mm
-    assert all(after["stages"]["reused"].values()) and len(after["stages"]["reused"]) == 10
+    # reference, identification, then per position a state, the rods' flutter point and the
+    # contact reference's, and a check at 40 and 80 mm
+    assert all(after["stages"]["reused"].values()) and len(after["stages"]["reused"]) == 13
     for key in ("reference", "identification", "correlation", "positions", "flutter"):
         assert after[key] == before[key], key
 
@@ -384,8 +419,8 @@ def test_a_changed_setting_or_deck_recomputes_what_depends_on_it(run, tmp_path):
     code, printed, err = _run(toml, out)
     assert code == 0, err
     done = stages(printed)
-    assert {k for k, v in done.items() if v == "done"} == {"flutter 0 mm", "flutter 40 mm",
-                                                          "flutter 80 mm"}
+    assert {k for k, v in done.items() if v == "done"} == {
+        f"{kind} {p} mm" for kind in ("flutter", "reference flutter") for p in (0, 40, 80)}
     rows = _csv(out / "flutter.csv")
     for r in rows:  # empty fields, not NaN, and the status that says so
         assert r["status"] == "no flutter below V_max" and float(r["max_speed_mps"]) == 1500

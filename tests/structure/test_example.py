@@ -103,6 +103,14 @@ def test_the_rods_checked_against_the_contact_at_every_other_position(chain, str
                                    atol=1e-12, err_msg=key)
     assert at0.closed_fraction == tuple(float(np.mean(s.closed))
                                         for s in result.reference.static.interfaces)
+    # the contact reference's own modes flown: 1689.4 / 1646.2 / 1624.1 m/s (the rods:
+    # 1741.4 / 1631.8 / 1602.9, +3.1 / -0.9 / -1.3 %)
+    flown = result.summary()["reference_flutter"]
+    wanted = json.loads((EXAMPLE / "expected.json").read_text())["reference_flutter"]
+    assert [f["position_mm"] for f in flown] == [0.0, 40.0, 80.0]
+    for g, w in zip(flown, wanted, strict=True):
+        for key in ("flutter_speed_mps", "flutter_frequency_hz"):
+            np.testing.assert_allclose(g[key], w[key], rtol=1e-6, err_msg=key)
     # what it shows: the static case holds everywhere, the modes drift with the position
     errors = [result.correlation.summary()["max_abs_frequency_error_percent"]]
     errors += [c["max_abs_frequency_error_percent"] for c in got]

@@ -154,6 +154,12 @@ def run_structure(args) -> int:
                   f"{err:.3g} %, paired MAC >= {min(k['paired_mac']):.4f}; accuracy bounds: "
                   + ("all hold" if not k["bounds_missed"]
                      else "missed: " + "; ".join(k["bounds_missed"])))
+    for p in record["positions"]:  # what the equivalence costs in the flutter speed
+        r = p.get("reference_flutter")
+        if r and r["difference_percent"] is not None:
+            print(f"flutter at {p['position_mm']:g} mm: rods {r['rod_model_flutter_speed_mps']:.1f}"
+                  f" m/s, contact reference's own modes {r['flutter_speed_mps']:.1f} m/s "
+                  f"({r['difference_percent']:+.2f} %)")
     for note in record["notes"]:
         print(f"note: {note}")
     print(position_table(record))

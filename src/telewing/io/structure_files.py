@@ -183,6 +183,39 @@ def position_check_records(result, correlate_positions: bool = True) -> list:
     return out
 
 
+def contact_flutter_records(result) -> list:
+    """Per position of a ``ChainResult``: the flutter point of the contact reference's own
+    modes beside the rod model's (``ChainResult.reference_flutter``), or None where the run
+    has none (no ``[model.aero]``, ``correlate_positions`` off).
+
+    Each record: ``flutter_speed_mps``, ``flutter_mach``, ``flutter_frequency_hz`` (None
+    without flutter below ``max_speed_mps``), ``coupled_modes`` (1-based, largest first),
+    ``rod_model_flutter_speed_mps`` and ``difference_percent`` (rods against the contact
+    reference, 100 (V_rods / V_ref - 1); None unless both flutter)."""
+    rods = {round(f.position_m, 12): f.points for f in result.flutter}
+    contact = {round(f.position_m, 12): f.points for f in result.reference_flutter}
+    out = []
+    for state in result.states:
+        key = round(state.position_m, 12)
+        ref, eq = contact.get(key), rods.get(key)
+        if ref is None:
+            out.append(None)
+            continue
+        v_ref = float(ref.flutter_speed_mps) if ref.has_flutter else None
+        v_eq = float(eq.flutter_speed_mps) if eq is not None and eq.has_flutter else None
+        out.append({
+            "flutter_speed_mps": _num(v_ref),
+            "flutter_mach": _num(ref.flutter_mach) if ref.has_flutter else None,
+            "flutter_frequency_hz": _num(ref.flutter_frequency_hz) if ref.has_flutter else None,
+            "coupled_modes": [m + 1 for m in ref.participating_modes()],
+            "max_speed_mps": _num(ref.max_speed_mps),
+            "rod_model_flutter_speed_mps": _num(v_eq),
+            "difference_percent": (_num(100.0 * (v_eq / v_ref - 1.0))
+                                   if v_eq is not None and v_ref is not None else None),
+        })
+    return out
+
+
 def structure_record(result, structure, *, deck_sha256: str, seconds: float,
                      reused: dict | None = None, wall_s: dict | None = None,
                      resumed_at: int | None = None) -> dict:
@@ -213,7 +246,8 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
         DOFs, blocks), ``flutter_settings`` (method, speeds, panels; None without
         ``[model.aero]``), ``reference.interfaces`` (closed points per interface),
         ``positions[].check`` (:func:`position_check_records`; None with ``[model]
-        correlate_positions = false``),
+        correlate_positions = false``), ``positions[].reference_flutter``
+        (:func:`contact_flutter_records`),
         ``reference.mode_classes`` (every mode), ``identification`` (criterion, rod area,
         swarm, box, convergence curve, timings), ``correlation_record`` (every compared mode,
         the pairs, the MAC), ``bounds_missed``, per position ``mode_classes`` and ``rods``
@@ -224,6 +258,7 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
     s = structure.settings
     summary = result.summary()
     summary.pop("checks")  # positions[].check has them, with every paired mode
+    summary.pop("reference_flutter")  # positions[].reference_flutter, with the difference
     ref, ident, corr = result.reference, result.identification, result.correlation
     mesh = structure.bulk.mesh
     pso, box = ident.swarm.settings, ident.bounds
@@ -253,8 +288,10 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
         row["mode_classes"] = mode_class_rows(state.classes, state.modes.frequencies_hz)
         row["rods"] = _rods(state, s)
     checks = position_check_records(result, s.correlate_positions)
-    for row, check in zip(summary["positions"], checks, strict=True):
+    contact = contact_flutter_records(result)
+    for row, check, fl in zip(summary["positions"], checks, contact, strict=True):
         row["check"] = check
+        row["reference_flutter"] = fl
     missed = {round(r["position_mm"], 6): (
         f"the rod model misses the accuracy bounds against the contact reference there: "
         f"{'; '.join(r['check']['bounds_missed'])}")

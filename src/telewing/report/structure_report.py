@@ -8,7 +8,8 @@ class), the identified rods with the fitness, every criterion and the bound warn
 correlation at the first position (static error, paired frequencies and MAC, the verdict
 against the accuracy bounds), one table of rods, frequencies and flutter point per position,
 the modes of every position, the rods at every position against the contact reference solved
-there (with the bounds missed), the warnings and the files.
+there (with the bounds missed) and the flutter point of that reference's own modes beside the
+rod model's, the warnings and the files.
 """
 
 from __future__ import annotations
@@ -213,6 +214,31 @@ def _checks(record: dict) -> list[str]:
     return lines
 
 
+def _contact_flutter(record: dict) -> list[str]:
+    """The rod model's flutter point beside that of the contact reference's own modes, per
+    position; [] when the run has none."""
+    rows = [p for p in record["positions"] if p.get("reference_flutter")]
+    if not rows:
+        return []
+
+    def speed(v, r):
+        return f"{v:.1f}" if v is not None else f"none below {r['max_speed_mps']:.0f}"
+
+    lines = ["", "## Flutter on the contact reference's own modes", "",
+             "The same flutter analysis on the modes of the contact reference solved at each "
+             "position (docs/structure.md, \"The rods at every position\"): what the "
+             "equivalence costs in the flutter speed.", "",
+             "| position [mm] | V_f rods [m/s] | V_f contact reference [m/s] | rods / reference "
+             "| coupled modes (reference) |", "|---|---|---|---|---|"]
+    for p in rows:
+        r = p["reference_flutter"]
+        diff = "-" if r["difference_percent"] is None else f"{r['difference_percent']:+.2f} %"
+        lines.append(f"| {p['position_mm']:g} | {speed(r['rod_model_flutter_speed_mps'], r)} "
+                     f"| {speed(r['flutter_speed_mps'], r)} | {diff} | "
+                     f"{' '.join(map(str, r['coupled_modes'])) or '-'} |")
+    return lines
+
+
 def _flutter(record: dict) -> list[str]:
     f = record["flutter_settings"]
     if f is None:
@@ -247,7 +273,8 @@ def structure_report_markdown(record: dict, files: list[str]) -> str:
         The files of the run folder (relative paths), figures embedded by name.
     """
     lines = _head(record) + _reference(record) + _identification(record)
-    lines += _correlation(record) + _positions(record) + _checks(record) + _flutter(record)
+    lines += _correlation(record) + _positions(record) + _checks(record)
+    lines += _contact_flutter(record) + _flutter(record)
     if record["warnings"]:
         lines += ["", "## Warnings", ""] + [f"- {w}" for w in record["warnings"]]
     names = sorted(set(files) | {"report.md", "summary.json", "manifest.json"})

@@ -8,6 +8,8 @@
     check_position        StructureState, EquivalentSolution -> PositionCheck (the rods against
                           a contact reference solved at that position)
     position_flutter      StructureState, EquivalentSolution -> StructureFlutter (or None)
+    reference_flutter     StructureState, ModalSolution -> StructureFlutter (or None): the
+                          same flutter analysis on the contact reference's own modes
     chain_result          the stages' results -> ChainResult (correlation, identification notes)
     run_chain             UserStructure -> ChainResult (all of it: the rod model, the check
                           against the contact there and the flutter point at every position)
@@ -384,6 +386,10 @@ class ChainResult:
     checks : tuple of PositionCheck
         One per position after the first (the first is ``correlation``); empty with
         ``[model] correlate_positions = false``.
+    reference_flutter : tuple of StructureFlutter
+        One per position: the flutter point of the contact reference's own modes there (the
+        first position's ``reference``, the others' checks); empty without ``[model.aero]`` or
+        with ``correlate_positions = false``.
     """
 
     reference: ReferenceSolution
@@ -393,12 +399,14 @@ class ChainResult:
     flutter: tuple[StructureFlutter, ...]
     notes: tuple[str, ...] = ()
     checks: tuple[PositionCheck, ...] = ()
+    reference_flutter: tuple[StructureFlutter, ...] = ()
 
     def summary(self) -> dict:
         """Headline figures in engineering units (mm, MPa, Hz, m/s, percent): the ones of
         ``examples/sliding_plate/expected.json``; ``checks`` has one entry per position after
         the first (:class:`PositionCheck`: rods, closed share per contact pair, the
-        correlation's summary figures, the accuracy bounds missed)."""
+        correlation's summary figures, the accuracy bounds missed), ``reference_flutter`` one
+        per position (the flutter point of the contact reference's own modes)."""
         p = self.identification.parameters
         c = self.correlation
         return {
@@ -423,8 +431,16 @@ class ChainResult:
                         "closed_fraction": list(c.closed_fraction),
                         **{k: float(v) for k, v in c.correlation.summary().items()},
                         "bounds_missed": list(c.misses)} for c in self.checks],
+            "reference_flutter": [_flutter_summary(f) for f in self.reference_flutter],
             "notes": list(self.notes),
         }
+
+
+def _flutter_summary(flutter: StructureFlutter) -> dict:
+    pts = flutter.points
+    return {"position_mm": 1e3 * flutter.position_m,
+            "flutter_speed_mps": float(pts.flutter_speed_mps) if pts.has_flutter else None,
+            "flutter_frequency_hz": float(pts.flutter_frequency_hz) if pts.has_flutter else None}
 
 
 def _position_summary(state: EquivalentSolution, flutter: StructureFlutter | None) -> dict:
@@ -448,9 +464,27 @@ def position_flutter(state: StructureState,
     return structure_flutter(state, equivalent.modes)
 
 
+def reference_flutter(state: StructureState, modes: ModalSolution) -> StructureFlutter | None:
+    """The flutter point of the contact reference's own modes at a position: the analysis of
+    :func:`position_flutter` on ``modes`` instead of the rod model's, so that the two points
+    differ by what the equivalence costs (docs/structure.md, "The rods at every position");
+    None when the structure has no ``[model.aero]``.
+
+    Parameters
+    ----------
+    state : StructureState
+    modes : ModalSolution
+        The contact reference's modes at ``state``'s position (``ReferenceSolution.modes`` or
+        ``PositionCheck.reference_modes``), mass-normalised.
+    """
+    if state.structure.settings.aero is None:
+        return None
+    return structure_flutter(state, modes)
+
+
 def chain_result(state0: StructureState, reference: ReferenceSolution,
                  identification: IdentificationResult, states, flutter,
-                 checks=()) -> ChainResult:
+                 checks=(), contact_flutter=()) -> ChainResult:
     """The :class:`ChainResult` of the stages' results: the correlation at the first position
     (:func:`correlate_structure`) and the identification's notes (parameters on a bound, a swarm
     that had not settled: :func:`telewing.equivalence.identify.identification_notes`).
@@ -467,10 +501,13 @@ def chain_result(state0: StructureState, reference: ReferenceSolution,
         One per position, or empty without ``[model.aero]``.
     checks : sequence of PositionCheck, optional
         One per position after the first (:func:`check_position`), or empty.
+    contact_flutter : sequence of StructureFlutter, optional
+        One per position (:func:`reference_flutter`), or empty.
     """
     correlation = correlate_structure(state0, reference, states[0])
     return ChainResult(reference, identification, correlation, tuple(states), tuple(flutter),
-                       identification_notes(identification), tuple(checks))
+                       identification_notes(identification), tuple(checks),
+                       tuple(contact_flutter))
 
 
 def run_chain(structure: UserStructure,
@@ -480,7 +517,8 @@ def run_chain(structure: UserStructure,
     """Contact reference, identification and correlation at the first position, then at every
     position the rod model, its check against the contact reference solved there (at the
     other positions, unless ``[model] correlate_positions = false``) and (with
-    ``[model.aero]``) the flutter point (docs/structure.md).
+    ``[model.aero]``) the flutter point of the rod model and, with the checks, of the contact
+    reference's own modes (docs/structure.md).
 
     Parameters
     ----------
@@ -496,7 +534,7 @@ def run_chain(structure: UserStructure,
     reference = contact_reference(state0)
     ident = identify_structure(state0, reference, callback=callback, start=start,
                                on_state=on_state)
-    states, flutter, checks = [], [], []
+    states, flutter, checks, contact = [], [], [], []
     for p in s.positions_m:
         first = p == s.positions_m[0]
         state = state0 if first else structure.at_position(p)
@@ -507,4 +545,7 @@ def run_chain(structure: UserStructure,
         point = position_flutter(state, eq)
         if point is not None:
             flutter.append(point)
-    return chain_result(state0, reference, ident, states, flutter, checks)
+        if s.correlate_positions and point is not None:
+            contact.append(reference_flutter(
+                state, reference.modes if first else checks[-1].reference_modes))
+    return chain_result(state0, reference, ident, states, flutter, checks, contact)

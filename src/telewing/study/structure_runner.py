@@ -13,9 +13,14 @@ under a key of what the stage reads (:func:`stage_keys`):
     check <p>         key(deck digest, the reference's settings, p, state <p>,
                           n_correlation_modes)       (contact reference at p, correlation)
     flutter <p>       key(state <p>, [model.aero], [model.flutter])
+    reference flutter <p>
+                      key(reference (first position) or check <p>, [model.aero],
+                          [model.flutter])        (the contact reference's own modes flown)
 
-(``check <p>`` at every position after the first, unless ``[model] correlate_positions =
-false``: :func:`telewing.structure.chain.check_position`)
+(``check <p>`` at every position after the first and ``reference flutter <p>`` at every
+position with ``[model.aero]``, unless ``[model] correlate_positions = false``:
+:func:`telewing.structure.chain.check_position` and
+:func:`~telewing.structure.chain.reference_flutter`)
 
 (the modes' settings, :data:`MODE_SETTINGS`: the number of modes, the contact state they are
 linearised about and the axes of their classes; the swarm reads the static solution only)
@@ -54,6 +59,7 @@ from ..structure.chain import (
     equivalent_solution,
     identify_structure,
     position_flutter,
+    reference_flutter,
 )
 from ..structure.model import StructureState, UserStructure
 from .cache import StageStore, settings_key
@@ -96,7 +102,7 @@ def stage_keys(settings, deck_sha256: str) -> dict[str, str]:
     dict of str to str
         ``reference``, ``identification``, ``state <p> mm``, ``check <p> mm`` (positions after
         the first, with ``correlate_positions``) and ``flutter <p> mm`` (with
-        ``[model.aero]``) per position.
+        ``[model.aero]``) and ``reference flutter <p> mm`` (with both) per position.
     """
     p0 = float(settings.positions_m[0])
     reference = settings_key("structure reference", deck_sha256, _reference_settings(settings),
@@ -115,6 +121,11 @@ def stage_keys(settings, deck_sha256: str) -> dict[str, str]:
         if settings.aero is not None:
             keys[f"flutter {position_label(p)}"] = settings_key(
                 "structure flutter", state, settings.aero, settings.flutter)
+            if settings.correlate_positions:
+                contact = (reference if float(p) == p0
+                           else keys[f"check {position_label(p)}"])
+                keys[f"reference flutter {position_label(p)}"] = settings_key(
+                    "structure reference flutter", contact, settings.aero, settings.flutter)
     return keys
 
 
@@ -141,7 +152,8 @@ class StructureRun:
         :func:`stage_keys`.
     reused : dict of str to bool
         Per stage label (``reference``, ``identification``, ``state <p> mm``,
-        ``check <p> mm``, ``flutter <p> mm``): loaded from the cache.
+        ``check <p> mm``, ``flutter <p> mm``, ``reference flutter <p> mm``): loaded from the
+        cache.
     wall_s : dict of str to float
         Wall time of each stage in this run [s].
     resumed_at : int or None
@@ -241,7 +253,7 @@ def run_structure_chain(structure: UserStructure, run_dir, deck_sha256: str, *,
         lambda r: f"F = {r.fitness:.9f}")
     store.drop_checkpoint("identification", keys["identification"])  # its result is stored
 
-    states, flutter, checks = [], [], []
+    states, flutter, checks, contact = [], [], [], []
     for p in s.positions_m:
         label = position_label(p)
         eq = stage(f"state {label}", "state", lambda p=p: equivalent_solution(
@@ -255,8 +267,13 @@ def run_structure_chain(structure: UserStructure, run_dir, deck_sha256: str, *,
             flutter.append(stage(f"flutter {label}", "flutter",
                                  lambda p=p, eq=eq: position_flutter(at(p), eq),
                                  _flutter_text))
+        if f"reference flutter {label}" in keys:
+            modes = reference.modes if p == p0 else checks[-1].reference_modes
+            contact.append(stage(f"reference flutter {label}", "flutter",
+                                 lambda p=p, modes=modes: reference_flutter(at(p), modes),
+                                 _flutter_text))
     t0 = time.perf_counter()
-    result = chain_result(state0, reference, ident, states, flutter, checks)
+    result = chain_result(state0, reference, ident, states, flutter, checks, contact)
     wall["correlation"] = time.perf_counter() - t0
     return StructureRun(result, state0, deck_sha256, keys, reused, wall,
                         resumed[0] if resumed else None)

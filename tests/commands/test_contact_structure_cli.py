@@ -64,7 +64,7 @@ def test_the_example_s_contact_reference_through_the_command(tmp_path, capsys, s
     assert record["load"] == {"load_set": 10}
     assert record["n_dofs"] == 3414 == structure.dofmap.n_dofs
     freqs = record["modes"]["frequencies_hz"]
-    assert len(freqs) == 8  # [model] n_modes
+    assert len(freqs) == 12  # [model] n_modes
     np.testing.assert_allclose(freqs, ref.modes.frequencies_hz, rtol=1e-9)
     np.testing.assert_allclose(freqs[:4], EXPECTED["frequencies_hz"], rtol=1e-6)
     np.testing.assert_allclose(freqs[:4], (22.688, 77.069, 134.169, 207.871), atol=5e-4)

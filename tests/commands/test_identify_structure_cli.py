@@ -233,8 +233,8 @@ def test_the_wing_s_flags_are_refused_with_a_model_file(tmp_path, capsys, argv, 
     (["--position", "0"], "--position: [model] positions_mm has repeated values: [0.0, 0.0]"),
     (["--modes-computed", "2"], "--modes-computed: [model] n_correlation_modes = 3 must not "
                                 "exceed n_modes = 2"),
-    (["--n-modes", "9"], "--n-modes: [model] n_correlation_modes = 9 must not exceed n_modes "
-                         "= 8"),
+    (["--n-modes", "13"], "--n-modes: [model] n_correlation_modes = 13 must not exceed "
+                          "n_modes = 12"),
 ])
 def test_bad_values_name_the_flag_and_the_file_s_range(tmp_path, capsys, argv, message):
     out = tmp_path / "x"

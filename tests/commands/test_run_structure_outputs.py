@@ -317,6 +317,19 @@ def test_the_contact_reference_s_own_modes_are_flown_at_every_position(run, chai
         assert f"| {row['position_mm']:g} | {v:.1f} | {rec['flutter_speed_mps']:.1f} | " in text
         assert (f"flutter at {row['position_mm']:g} mm: rods {v:.1f} m/s, contact reference's "
                 f"own modes {rec['flutter_speed_mps']:.1f} m/s") in printed
+    # flutter_vs_position.png draws both: the rods' points and the contact's squares
+    from telewing.report.structure_plots import flutter_position_figure
+
+    fig = flutter_position_figure(summary["flutter"],
+                                  [p["reference_flutter"] for p in summary["positions"]])
+    speed_axis = fig.axes[0]
+    squares = [line for line in speed_axis.lines if line.get_marker() == "s"]
+    assert len(squares) == 1
+    np.testing.assert_allclose(squares[0].get_ydata(),
+                               [p["reference_flutter"]["flutter_speed_mps"]
+                                for p in summary["positions"]])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["rod model", "contact reference's own modes"]
 
 
 def test_checks_switched_off_reuse_every_other_stage(run, tmp_path):
@@ -447,14 +460,14 @@ def test_a_changed_setting_or_deck_recomputes_what_depends_on_it(run, tmp_path):
     # the number of modes: the reference and the rod models, not the swarm
     toml = _copy(tmp_path / "c", s=("seed = 0", "seed = 1"),
                  p=("positions_mm = [0.0, 40.0, 80.0]", "positions_mm = [0.0, 40.0]"),
-                 m=("n_modes = 8", "n_modes = 7"))
+                 m=("n_modes = 12                 #", "n_modes = 11 #"))
     code, printed, err = _run(toml, out)
     assert code == 0, err
     done = stages(printed)
     assert done["identification"] == "reused" and "swarm iteration" not in printed
     assert {done[k] for k in ("reference", "state 0 mm", "state 40 mm", "flutter 40 mm")} == \
         {"done"}
-    assert len(_csv(out / "frequencies.csv")) == 7 * 3
+    assert len(_csv(out / "frequencies.csv")) == 11 * 3
 
     # the deck's bytes: everything again
     deck = tmp_path / "c" / "plate_in_channel.bdf"

@@ -60,7 +60,7 @@ TRAPEZOID_MM = [[0.0, 0.0, 0.0], [200.0, 0.0, 0.0], [180.0, 300.0, 0.0], [40.0, 
 #: U.S. Standard Atmosphere 1976 at 12 000 m (NOAA-S/T 76-1562, Table I): density [kg/m^3] and
 #: speed of sound [m/s], five digits.
 USSA_12KM = (0.31194, 295.07)
-N_MODES = 8
+N_MODES = 12
 
 
 def _test_structure(folder: Path) -> Path:
@@ -142,7 +142,7 @@ def test_the_test_structure_exercises_what_the_deck_must_carry(structure, positi
     assert eq.n_rods > 0 and deck.counts["offset_grids"] > 0
     # the deck is SOL 145 on the settings' modes: EIGRL n_modes, LMODES the flutter modes
     assert deck.text.count("\nSOL 145\n") == 1 and deck.flutter is not None
-    assert deck.flutter.n_modes == 6 and deck.model.point_masses.n_masses == 1
+    assert deck.flutter.n_modes == 12 and deck.model.point_masses.n_masses == 1
     with pytest.raises(ValueError, match="NASTRAN-95 dialect writes no point masses"):
         build_bdf(deck.model, 4, dialect="nastran95")
 
@@ -212,7 +212,7 @@ def test_card_counts_and_values(position):
     assert len(read.splines) == deck.counts["spline1"] == n_chord
     assert deck.counts["strips"] == n_chord * n_span
     assert read.sol == 145 and read.methods[nastran.EIGRL_SID].nd == N_MODES
-    assert read.params["LMODES"].values == [6]
+    assert read.params["LMODES"].values == [12]
     assert read.flutters[nastran.FLUTTER_SID].method == "PKNL"
     text = path.read_text()
     assert "Units: mm, tonne, s, N, MPa" in text and f"position {1e3 * state.position_m:g} mm" \

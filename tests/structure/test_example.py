@@ -103,8 +103,8 @@ def test_the_rods_checked_against_the_contact_at_every_other_position(chain, str
                                    atol=1e-12, err_msg=key)
     assert at0.closed_fraction == tuple(float(np.mean(s.closed))
                                         for s in result.reference.static.interfaces)
-    # the contact reference's own modes flown: 1689.4 / 1646.2 / 1624.1 m/s (the rods:
-    # 1741.4 / 1631.8 / 1602.9, +3.1 / -0.9 / -1.3 %)
+    # the contact reference's own modes flown: 1776.3 / 1728.0 / 1697.0 m/s (the rods:
+    # 1764.0 / 1707.1 / 1684.5, -0.70 / -1.21 / -0.74 %; 12 modes of each)
     flown = result.summary()["reference_flutter"]
     wanted = json.loads((EXAMPLE / "expected.json").read_text())["reference_flutter"]
     assert [f["position_mm"] for f in flown] == [0.0, 40.0, 80.0]

@@ -41,7 +41,7 @@ def test_the_example_file_in_si(table):
     assert s.identification.bounds.gap_m == (5e-5, 1e-3)
     assert s.identification.update == "woodbury" and s.identification.wing_side_move == \
         "offset_rods"
-    assert (s.flutter.n_modes, s.flutter.speed_min_mps, s.flutter.n_speeds) == (6, 1200.0, 46)
+    assert (s.flutter.n_modes, s.flutter.speed_min_mps, s.flutter.n_speeds) == (12, 1200.0, 46)
 
 
 def test_defaults_and_alternative_forms(table):
@@ -103,7 +103,7 @@ ERRORS = [
     (("positions_mm",), [0.0, 0.0], "[model] positions_mm has repeated values"),
     (("positions_mm",), [0.0, "a"], "[model] positions_mm must be a number, got string 'a'"),
     (("n_modes",), 0, "[model] n_modes = 0 is outside the allowed range [1, 200]"),
-    (("n_correlation_modes",), 9, "[model] n_correlation_modes = 9 must not exceed n_modes"),
+    (("n_correlation_modes",), 13, "[model] n_correlation_modes = 13 must not exceed n_modes"),
     (("base_state",), "open", "[model] base_state = 'open' is not one of 'loaded', "
                               "'touching'"),
     (("normal_axis",), "w", "[model] normal_axis = 'w' is not one of 'x', 'y', 'z'"),

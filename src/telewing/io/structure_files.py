@@ -188,8 +188,9 @@ def contact_flutter_records(result) -> list:
     modes beside the rod model's (``ChainResult.reference_flutter``), or None where the run
     has none (no ``[model.aero]``, ``correlate_positions`` off).
 
-    Each record: ``flutter_speed_mps``, ``flutter_mach``, ``flutter_frequency_hz`` (None
-    without flutter below ``max_speed_mps``), ``coupled_modes`` (1-based, largest first),
+    Each record: ``position_mm``, ``flutter_speed_mps``, ``flutter_mach``,
+    ``flutter_frequency_hz`` (None without flutter below ``max_speed_mps``), ``coupled_modes``
+    (1-based, largest first),
     ``rod_model_flutter_speed_mps`` and ``difference_percent`` (rods against the contact
     reference, 100 (V_rods / V_ref - 1); None unless both flutter)."""
     rods = {round(f.position_m, 12): f.points for f in result.flutter}
@@ -204,6 +205,7 @@ def contact_flutter_records(result) -> list:
         v_ref = float(ref.flutter_speed_mps) if ref.has_flutter else None
         v_eq = float(eq.flutter_speed_mps) if eq is not None and eq.has_flutter else None
         out.append({
+            "position_mm": _num(1e3 * state.position_m),
             "flutter_speed_mps": _num(v_ref),
             "flutter_mach": _num(ref.flutter_mach) if ref.has_flutter else None,
             "flutter_frequency_hz": _num(ref.flutter_frequency_hz) if ref.has_flutter else None,

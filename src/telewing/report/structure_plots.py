@@ -9,7 +9,8 @@ canvas, written atomically).
   (:func:`telewing.report.identify_plots.error_map_figure`);
 - ``vg_p<mm>.png``, ``vf_p<mm>.png``: V-g and V-f of every position with the flutter point,
   humps, further crossings and divergence marked (:mod:`telewing.report.flutter_plots`);
-- ``flutter_vs_position.png``: flutter speed and frequency against position
+- ``flutter_vs_position.png``: flutter speed and frequency against position, the contact
+  reference's own modes beside the rod model's when the run flew them
   (:func:`flutter_position_figure`).
 
 The objects come from :mod:`telewing.structure` (``ChainResult``, ``UserStructure``); this
@@ -25,13 +26,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ..io.structure_files import position_tag
+from ..io.structure_files import contact_flutter_records, position_tag
 from ..io.study_files import NO_FLUTTER
 from .flutter_plots import vf_figure, vg_figure
 from .identify_plots import convergence_figure, error_map_figure, mac_figure, save_png
 
 
-def flutter_position_figure(rows: list[dict]) -> Figure:
+def flutter_position_figure(rows: list[dict], contact: list | None = None) -> Figure:
     """Flutter speed [m/s] and frequency [Hz] against position [mm].
 
     Filled circles are flutter points in piston theory's Mach range, hollow circles points
@@ -45,6 +46,11 @@ def flutter_position_figure(rows: list[dict]) -> Figure:
         :func:`telewing.io.structure_files.flutter_rows` (``position_mm``,
         ``flutter_speed_mps``, ``flutter_mach``, ``flutter_frequency_hz``, ``status``,
         ``max_speed_mps``, ``valid``).
+    contact : list of (dict or None), optional
+        :func:`telewing.io.structure_files.contact_flutter_records` (``position_mm``,
+        ``flutter_speed_mps``, ``flutter_frequency_hz``): the contact reference's own flutter
+        points, drawn as squares on a dashed line; None entries and points without flutter
+        are left out.
     """
     fig = Figure(figsize=(10.0, 4.6), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
@@ -66,12 +72,22 @@ def flutter_position_figure(rows: list[dict]) -> Figure:
             ax_v.annotate(f"Mach {r['flutter_mach']:.2f}", (r["position_mm"],
                                                             r["flutter_speed_mps"]),
                           textcoords="offset points", xytext=(4, 6), fontsize=7)
+    ref = sorted(((c["position_mm"], c) for c in contact or ()
+                  if c and c["flutter_speed_mps"] is not None), key=lambda t: t[0])
+    for ax, column in ((ax_v, "flutter_speed_mps"), (ax_f, "flutter_frequency_hz")):
+        if ref:
+            ax.plot([x for x, _ in ref], [c[column] for _, c in ref], "s--", color="C1",
+                    lw=1.0, mfc="none")
     v_max = np.array([r["max_speed_mps"] for r in rows], float)
     ax_v.plot(x[~flutter], v_max[~flutter], "^", color="C3", ls="none", mfc="none", ms=9)
     ax_v.margins(x=0.08, y=0.1)
     ax_v.set_ylabel("flutter speed [m/s]")
     ax_f.set_ylabel("flutter frequency [Hz]")
-    handles = [Line2D([], [], color="C0", marker="o", ls="none", label="flutter point")]
+    handles = [Line2D([], [], color="C0", marker="o", ls="none",
+                      label="flutter point" if not ref else "rod model")]
+    if ref:
+        handles.append(Line2D([], [], color="C1", marker="s", ls="--", mfc="none",
+                              label="contact reference's own modes"))
     if (flutter & ~valid).any():
         handles.append(Line2D([], [], color="C0", marker="o", ls="none", mfc="none",
                               label="outside piston theory's Mach range"))
@@ -119,5 +135,6 @@ def write_structure_figures(result, structure, rows: list[dict], out_dir) -> lis
         written.append(save_png(vf_figure(fl.result, fl.points, f"V-f: {title}"),
                                 out / f"vf_{tag}.png"))
     if rows:
-        written.append(save_png(flutter_position_figure(rows), out / "flutter_vs_position.png"))
+        written.append(save_png(flutter_position_figure(rows, contact_flutter_records(result)),
+                                out / "flutter_vs_position.png"))
     return written

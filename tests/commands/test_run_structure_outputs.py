@@ -279,6 +279,9 @@ def test_every_other_position_is_checked_against_its_own_contact_reference(run, 
                        if r["position_mm"] == row["position_mm"])
         carried = [w for w in flutter["warnings"] if "contact reference there" in w]
         assert len(carried) == (1 if check.misses else 0)
+        csv_row = next(r for r in _csv(out / "flutter.csv")
+                       if float(r["position_mm"]) == row["position_mm"])
+        assert ("contact reference there" in csv_row["warnings"]) == bool(check.misses)
         assert f"| {row['position_mm']:g} | {rec['n_rods']} | " in text
         assert f"check at {row['position_mm']:g} mm (contact reference solved there)" in printed
     # on this example the rods miss the bounds at both (the second bending drifts away)
@@ -330,6 +333,25 @@ def test_the_contact_reference_s_own_modes_are_flown_at_every_position(run, chai
                                 for p in summary["positions"]])
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels == ["rod model", "contact reference's own modes"]
+
+
+def test_the_identification_s_warnings_go_with_every_flutter_point(chain, structure):
+    """A note on the identified rods (on a bound of the box, a swarm not settled) reaches every
+    flutter point that uses them, and the summary's warnings once."""
+    import dataclasses
+
+    from telewing.io.structure_files import structure_record
+
+    note = "identification: h = 1 mm lies on the upper bound of the search box (1 mm); ..."
+    record = structure_record(dataclasses.replace(chain, notes=(note,)), structure,
+                              deck_sha256="0" * 64, seconds=1.0)
+    assert len(record["flutter"]) == 3
+    assert all(r["warnings"][0] == note for r in record["flutter"])
+    assert record["warnings"].count(note) == 1
+    plain = structure_record(chain, structure, deck_sha256="0" * 64, seconds=1.0)
+    for r in plain["flutter"]:  # the 6 x 4 swarm's own notes (it is still rising at its end)
+        assert [w for w in r["warnings"] if w.startswith("identification: ")] == \
+            list(chain.notes)
 
 
 def test_checks_switched_off_reuse_every_other_stage(run, tmp_path):

@@ -309,6 +309,8 @@ def structure_record(result, structure, *, deck_sha256: str, seconds: float,
                                      for w in r["warnings"]]
     if not rows:  # no flutter points to carry them
         warnings += [f"position {p:g} mm: {w}" for p, w in missed.items()]
+    for r in rows:  # every flutter point uses the identified rods: their warnings go with it
+        r["warnings"] = list(result.notes) + r["warnings"]
     return {
         "telewing_version": __version__, "kind": "user structure",
         "deck": str(s.bdf_path), "deck_sha256": deck_sha256, "units": s.units,

@@ -30,7 +30,6 @@ from ..io.identify_files import (
 from ..io.structure_files import (
     STRUCTURE_SUMMARY,
     flutter_csv_text,
-    flutter_rows,
     frequencies_csv_text,
     structure_record,
     write_structure_summary,
@@ -106,7 +105,9 @@ def _write_files(run: StructureRun, structure, out: Path, seconds: float,
         skipped.append(f"Nastran decks of the rod model ({NASTRAN_FOLDER}/equivalent_p*.bdf) "
                        f"not written: {missing}")
         say(f"warning: {skipped[-1]}")
-    rows = flutter_rows(result)
+    record = structure_record(result, structure, deck_sha256=run.deck_sha256, seconds=seconds,
+                              reused=run.reused, wall_s=run.wall_s, resumed_at=run.resumed_at)
+    rows = record["flutter"]  # flutter_rows with the warnings of the rods and of the checks
     if rows:
         written.append(write_text(out / "flutter.csv", flutter_csv_text(rows)))
     written += [
@@ -118,8 +119,6 @@ def _write_files(run: StructureRun, structure, out: Path, seconds: float,
             corr, structure.nodes_at(p0), structure.dofmap)),
     ]
     written += write_structure_figures(result, structure, rows, out)
-    record = structure_record(result, structure, deck_sha256=run.deck_sha256, seconds=seconds,
-                              reused=run.reused, wall_s=run.wall_s, resumed_at=run.resumed_at)
     record["warnings"] += skipped
     names = [_relative(out, p) for p in written]
     written.append(write_structure_report(out / "report.md", record, names))

@@ -459,9 +459,14 @@ def position_flutter(state: StructureState,
                      equivalent: EquivalentSolution) -> StructureFlutter | None:
     """The flutter point of a position's rod model (:func:`structure_flutter` on
     ``equivalent.modes``), or None when the structure has no ``[model.aero]``."""
+    return _flutter_of(state, equivalent.modes)
+
+
+def _flutter_of(state: StructureState, modes: ModalSolution) -> StructureFlutter | None:
+    """:func:`structure_flutter` of ``modes``, or None without ``[model.aero]``."""
     if state.structure.settings.aero is None:
         return None
-    return structure_flutter(state, equivalent.modes)
+    return structure_flutter(state, modes)
 
 
 def reference_flutter(state: StructureState, modes: ModalSolution) -> StructureFlutter | None:
@@ -477,9 +482,7 @@ def reference_flutter(state: StructureState, modes: ModalSolution) -> StructureF
         The contact reference's modes at ``state``'s position (``ReferenceSolution.modes`` or
         ``PositionCheck.reference_modes``), mass-normalised.
     """
-    if state.structure.settings.aero is None:
-        return None
-    return structure_flutter(state, modes)
+    return _flutter_of(state, modes)
 
 
 def chain_result(state0: StructureState, reference: ReferenceSolution,
